@@ -46,7 +46,7 @@ def _right_only_scene(path) -> str:
      "no slot 'left_9'"),
     (["detect-slots", "campus_buildings"], "no parking row"),
     (["detect-slots", "SCENE", "--side", "left"], "no slots on the left side"),
-    (["detect-slots", "public_parking", "--bag", "x.mcap"], "not supported yet"),
+    (["detect-slots", "public_parking", "--bag", "x.mcap"], "does not exist"),
     (["detect-slots", "public_parking", "--detector", "sonar"], "--detector"),
     (["experiments", "parking", "--method", "greedy", "-o", "OUT"], "--method"),
     (["experiments", "parking", "--trials", "0", "-o", "OUT"], "--trials"),

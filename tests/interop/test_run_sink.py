@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -218,3 +219,44 @@ def test_direct_cdr_is_byte_equal_to_rosbags() -> None:
         poses = np.column_stack([rng.uniform(-50, 50, (n, 2)), rng.uniform(-3.1, 3.1, n)])
         path = PlanPath.from_poses(poses, frame_id=frame)
         assert path_cdr(path, stamp) == ref(path_to_msg(path, stamp), "nav_msgs/msg/Path")
+
+
+@pytest.mark.parametrize("name", ["rpp", "mppi"])
+def test_navigation_records_local_plan_amcl_pose_and_events(tmp_path: Path, name: str) -> None:
+    from types import SimpleNamespace
+
+    from ackernav.control import make_controller
+    from ackernav.localization.records import PoseEstimate
+
+    prof = load_profile("hunter2")
+    ctrl: Any = make_controller(name, prof, None, {}, rng=np.random.default_rng(0))
+    assert ctrl.local_plan is None
+    xs = np.linspace(0.0, 8.0, 161)
+    ctrl.set_plan(PlanPath.from_poses(np.column_stack([xs, np.zeros_like(xs), 0 * xs])))
+    local = ctrl.local_plan
+    assert local is not None and local.poses[0, 0] == pytest.approx(0.0)
+    o = ctrl.options  # RPP: the max lookahead; MPPI: the horizon's reach (or prune distance)
+    expect = (o.max_lookahead_dist if name == "rpp" else
+              max(o.prune_distance, o.vx_max * o.model_dt * o.time_steps + 0.5))
+    assert local.length_m == pytest.approx(expect, abs=0.06)
+    nav = SimpleNamespace(controller=ctrl, events=[SimpleNamespace(kind="plan"),
+                                                   SimpleNamespace(kind="start")])
+    cov = np.array([[0.01, 0.002, 0.0], [0.002, 0.02, 0.0], [0.0, 0.0, 0.003]])
+    src = SimpleNamespace(name="amcl", last=PoseEstimate(Pose2D(1.0, 2.0, 0.1), cov, 500, True,
+                                                         5))
+    with RunSink(tmp_path) as sink:
+        sink.navigation(10, nav, src, np.zeros(3))
+        sink.navigation(20, nav, src, np.zeros(3))     # same estimate, no new event
+        nav.events.append(SimpleNamespace(kind="goal_reached"))
+        sink.navigation(30, nav, src, np.array([5.0, 0.0, 0.0]))  # far from the local plan
+        sink.navigation(40, nav, SimpleNamespace(name="odometry", last=None))
+    assert sink.counts == {"/local_plan": 3, "/amcl_pose": 1, "/events": 2}
+    with open_bag(sink.bag_path) as bag:
+        (t, m), = list(bag.messages("/amcl_pose"))
+        assert t == 5 and m.pose.pose.position.x == 1.0 and m.pose.pose.position.y == 2.0
+        c6 = np.asarray(m.pose.covariance).reshape(6, 6)
+        np.testing.assert_allclose(c6[np.ix_([0, 1, 5], [0, 1, 5])], cov)
+        paths = [p for _, p in bag.messages("/local_plan")]
+        assert len(paths[0].poses) == len(local)
+        texts = [mk.text for mk in list(bag.messages("/events"))[-1][1].markers]
+        assert texts == ["start", "goal_reached"]

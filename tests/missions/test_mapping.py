@@ -113,3 +113,25 @@ def test_drive_defaults_hold_drift_without_loops() -> None:
     assert m.scan_buffer_size >= 80
     assert m.max_laser_range_m >= 30.0
     assert not m.fuse_odometry
+
+
+def test_teleop_session_maps_what_the_keys_drove() -> None:
+    from ackernav.missions.mapping import TeleopMapping
+    from ackernav.sim.teleop import TeleopState, key_script
+
+    world = _yard()
+    session = TeleopMapping(world, seed=5, start=Pose2D(3.0, 3.5, 0.0))
+    state = TeleopState.for_profile(session.profile)
+    for keys in key_script("up*6 5s left*2 5s right*2 space 1s", 0.05):
+        for key in keys:
+            state = state.press(key)
+        if state.quit:
+            break
+        session.step(state.command)
+    r = session.finish()
+    assert r.route_name == "teleop" and r.contacts == 0
+    assert session.steps == 220 and r.sim_time_s == pytest.approx(11.0)
+    assert r.distance_m == pytest.approx(0.6 * 10.0, abs=0.6)
+    assert r.ate_m() <= 0.05
+    a = map_agreement(r.grid, rasterize_world(world, 0.05), r.start)
+    assert a["map_agreement"] >= 0.95 and a["occupied_precision_1cell"] >= 0.9

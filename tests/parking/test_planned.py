@@ -159,3 +159,30 @@ def test_parks_in_the_second_slot_when_the_first_is_occupied() -> None:
     assert trial.outcome.slot == "right_1"
     assert trial.outcome.outcome == "correct"
     assert abs(trial.outcome.lateral_offset_m) < 0.05
+
+
+def test_gear_changes_count_direction_switches_not_moves() -> None:
+    from ackernav.parking.moves import Move
+    from ackernav.parking.planned import _gear_changes
+
+    def mv(d: int) -> Move:
+        return Move(d, np.zeros((2, 3)), (0.0,))
+
+    # Two reverse lane-change arcs, then a shuffle: the approach drove forward.
+    moves = [mv(-1), mv(-1), mv(-1), mv(1), mv(-1), mv(1), mv(-1)]
+    assert _gear_changes(moves, 1) == 5
+    assert _gear_changes(moves, -1) == 4
+    assert _gear_changes([], 1) == 0
+
+
+@pytest.mark.parametrize("length", [1.45, 1.5])
+def test_short_slot_plans_within_the_gear_budget(length: float) -> None:
+    # More moves than gear changes: same-direction moves (stop and re-steer) are free.
+    man = PlannedManoeuvre(PROFILE)
+    slot = DetectedSlot(Pose2D(4.0, -2.0, 0.0), length, 1.0, "right", 0)
+    man.start(slot, np.array([0.0, -0.6, 0.0]), 0.0)
+    assert man.status == "active", man.reason
+    assert len(man.plan) >= 6
+    from ackernav.parking.planned import _gear_changes
+
+    assert _gear_changes(man.plan, 1) <= man.options.max_gear_changes

@@ -124,3 +124,38 @@ def test_runs_and_bridge() -> None:
     assert _bridge(m, 1).tolist() == [False, True, True, False, False, True, True, True, True,
                                       True]
     assert _bridge(m, 0).tolist() == m.tolist()
+
+
+def test_incremental_kerb_summaries_match_the_hit_grid(first_occupied_drive: Drive) -> None:
+    det = first_occupied_drive.detector
+    seen = det._hits > 0
+    cols = seen[:, 1:-1] | seen[:, :-2] | seen[:, 2:]
+    np.testing.assert_array_equal(det._seen3_cols[1:-1], cols.sum(axis=0))
+    assert det._seen3_cols[0] == 0 and det._seen3_cols[-1] == 0
+    np.testing.assert_array_equal(det._lat_hits, det._hits.sum(axis=0))
+
+
+def test_short_slots_estimated_only_on_request(free_drive: Drive) -> None:
+    det = free_drive.detector
+    long_only = det.estimate()
+    assert all(s.length_m >= det.options.min_length_m for s in long_only)
+    # Asking for any length finds at least the same slots (the lot has no shorter gaps).
+    assert len(det.estimate(min_length_m=0.5)) >= len(long_only)
+    assert det.estimate(min_length_m=5.0) == []
+
+
+def test_update_without_report_only_accumulates() -> None:
+    world = load_world("public_parking")
+    sim = Simulator(world, PROFILE, SimOptions(noise="none"))
+    obs, _ = sim.reset(0)
+    quiet, loud = ScanGapsDetector(sides=("right",)), ScanGapsDetector(sides=("right",))
+    reported = 0
+    for _ in range(200):
+        for scan in obs.scans:
+            assert quiet.update(scan, obs.odom.pose, report=False) == []
+            reported += len(loud.update(scan, obs.odom.pose))
+        obs, _ = sim.step(SteerCommand(0.5, 0.0), 0.05)
+    assert reported >= 1
+    assert quiet.reported == []
+    np.testing.assert_array_equal(quiet._hits, loud._hits)
+    assert quiet.estimate() == loud.estimate()

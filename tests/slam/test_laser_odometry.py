@@ -57,3 +57,33 @@ def test_predict_follows_the_odometry_increments() -> None:
     out = lo.predict(b)
     np.testing.assert_allclose(out, [0.5, 0.1, 0.2], atol=1e-12)
     np.testing.assert_allclose(relative(a, b), out, atol=1e-12)
+
+
+@pytest.mark.parametrize("max_keyframes", [200, 5])
+def test_incremental_grid_equals_a_full_splat_on_its_lattice(max_keyframes: int) -> None:
+    from ackernav.slam import _kernels as kern
+    from ackernav.slam.laser_odometry import LaserOdometryOptions
+
+    sim = Simulator(load_world("public_parking"), PROFILE, SimOptions(noise="default"))
+    obs, _ = sim.reset(1)
+    lo = LaserOdometry(MOUNT, LaserOdometryOptions(max_keyframes=max_keyframes, grow_m=1.0))
+    for k in range(160):
+        if obs.scans:
+            lo.update(obs.scans[-1], obs.odom.pose)
+        obs, _ = sim.step(SteerCommand(0.5, 0.15 * math.sin(k / 20)), 0.05)
+    g = lo._grid
+    assert g is not None
+    mo = lo.matcher.options
+    fine = np.zeros_like(g.fine)
+    radius = max(1, math.ceil(3.0 * mo.smear_deviation_m / mo.resolution_m))
+    kern.splat_likelihood(fine, np.vstack(lo._points), g.origin_x_m, g.origin_y_m,
+                          g.resolution_m, mo.smear_deviation_m, radius)
+    np.testing.assert_array_equal(g.fine, fine)
+    np.testing.assert_array_equal(g.coarse, kern.max_pool(fine, g.block))
+    # Every map point lies inside the grid with the search margin around it.
+    pts = np.vstack(lo._points)
+    margin = 3 * mo.smear_deviation_m + mo.search_window_m
+    assert pts[:, 0].min() - margin >= g.origin_x_m
+    assert pts[:, 1].min() - margin >= g.origin_y_m
+    assert pts[:, 0].max() + margin <= g.origin_x_m + g.fine.shape[1] * g.resolution_m
+    assert pts[:, 1].max() + margin <= g.origin_y_m + g.fine.shape[0] * g.resolution_m

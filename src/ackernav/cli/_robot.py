@@ -55,7 +55,7 @@ def open_can_robot(args: argparse.Namespace, profile: RobotProfile) -> tuple[Any
     if getattr(args, "laser", "none") == "ros2":
         from ackernav.interop.ros2.node import RosBridge
 
-        bridge = RosBridge()
+        bridge = RosBridge(profile=profile)   # checks laser_link against the laser_mount
     try:
         return CanRobot(profile, options, laser=bridge), bridge
     except BaseException:

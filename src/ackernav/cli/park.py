@@ -1,6 +1,7 @@
 """``ackernav park`` (search the aisle, park, classify), ``ackernav unpark`` (leave a slot
 into the aisle) and ``ackernav detect-slots`` (drive the aisle and list every slot the
-detector reports), all in the simulator.
+detector reports), all in the simulator; ``park --robot can:CHANNEL --laser ros2 --start
+x,y,yaw`` parks the Hunter instead (estimated result, no ground truth).
 
 ``unpark`` starts the robot centred in a free slot of the scene (or ``--slot``), aligned with
 the row and facing the driving direction, with no start perturbation. Its path is the
@@ -41,8 +42,11 @@ def register(commands: Commands) -> None:
     p.add_argument("--gif", action="store_true", help="also write run.gif")
     p.add_argument("--no-record", dest="record", action="store_false",
                    help="do not write run/run.mcap (a rosbag2 of the standard topics)")
-    p.add_argument("--robot", default="sim",
-                   help="sim only for now (parking on the Hunter: see docs/real_robot.md)")
+    from ackernav.cli._robot import add_robot_arguments
+
+    add_robot_arguments(p)
+    p.add_argument("--start", default=None, metavar="X,Y,YAW",
+                   help="with --robot can:...: where the robot stands in the scene's map")
     from ackernav.interop.foxglove.arguments import add_live_arguments
 
     add_live_arguments(p)
@@ -62,14 +66,10 @@ def register(commands: Commands) -> None:
                    "run.png)")
     u.set_defaults(func=_unpark)
 
-    d = commands.command("detect-slots", "drive the aisle with the navigator and list every "
-                         "slot the detector reports (pose in the map frame, size, free?)")
-    _scene_args(d, side_choices=("left", "right", "both"), side_default="both")
-    d.add_argument("--detector", default="scan_gaps",
-                   help="scan_gaps (ours, on laser odometry) | side_beams (thesis, on wheel "
-                        "odometry)")
-    d.add_argument("--bag", default=None, help="detect in a recorded bag (not supported yet)")
-    d.set_defaults(func=_detect)
+    d = commands.command("detect-slots", "drive the aisle with the navigator (or replay a "
+                         "bag: --bag FILE) and list every slot the detector reports (pose, "
+                         "size, free?)")
+    _detect_args(d)
 
 
 def _scene_args(p: argparse.ArgumentParser, side_choices: tuple[str, ...],
@@ -156,16 +156,19 @@ def _check_rows(world: Any, sides: tuple[str, ...]) -> None:
 
 # park -----------------------------------------------------------------------------------------
 def _park(args: argparse.Namespace) -> int:
+    from ackernav.cli._robot import check_robot_spec, is_sim
     from ackernav.errors import ConfigError
     from ackernav.missions.park import ParkingRequest
     from ackernav.robot.profile import load_profile
     from ackernav.world import load_world
 
     _check_common(args)
-    if args.robot != "sim":
-        raise ConfigError(f"park --robot {args.robot}: parking runs in the simulator only so "
-                          "far (its slot search and outcome need the scene); on the Hunter use "
-                          "`ackernav navigate --robot ...` (docs/real_robot.md)")
+    check_robot_spec(args)
+    if not is_sim(args):
+        return _park_robot(args)
+    if args.start is not None:
+        raise ConfigError("--start: the simulator starts at the scene's start; --start is for "
+                          "--robot can:CHANNEL")
     if args.method not in ("planned", "scripted"):
         raise ConfigError(f"--method: unknown {args.method!r}; one of planned, scripted")
     world = load_world(args.scenario)
@@ -181,6 +184,89 @@ def _park(args: argparse.Namespace) -> int:
     summary["run_folder"] = str(out)
     emit(summary, args.json, _park_text(summary, out))
     return 0
+
+
+def _park_robot(args: argparse.Namespace) -> int:
+    """``park --robot can:... --laser ros2 --start x,y,yaw``: the parking mission on the
+    Hunter (:func:`ackernav.missions.live_park.park_on_robot`); the result is the
+    manoeuvre's status and the estimated pose in the slot (no ground truth on a robot)."""
+    from ackernav.cli._robot import open_can_robot
+    from ackernav.errors import ConfigError
+    from ackernav.geometry.se2 import parse_pose
+    from ackernav.interop.foxglove.arguments import live_view_from_args
+    from ackernav.interop.run_sink import RunSink
+    from ackernav.io import write_json
+    from ackernav.missions.live_park import park_on_robot
+    from ackernav.missions.park import ParkingRequest
+    from ackernav.robot.profile import load_profile
+    from ackernav.world import load_world
+
+    if args.laser == "none":
+        raise ConfigError(f"park --robot {args.robot}: parking needs a laser; add --laser ros2 "
+                          "(urg_node publishing sensor_msgs/LaserScan on /scan, see "
+                          "docs/real_robot.md)")
+    if args.start is None:
+        raise ConfigError("park --robot: give --start x,y,yaw, where the robot stands in the "
+                          "scene's map")
+    if args.pose_source == "ground_truth":
+        raise ConfigError("--pose-source ground_truth exists only in the simulator; use "
+                          "odometry or amcl")
+    if args.gif:
+        raise ConfigError("--gif: the picture needs the simulator's trace; on a robot the run "
+                          "is recorded in run/run.mcap")
+    if args.method not in ("planned", "scripted"):
+        raise ConfigError(f"--method: unknown {args.method!r}; one of planned, scripted")
+    world = load_world(args.scenario)
+    _check_rows(world, (args.side,))
+    slot = parse_slot(args.slot) if args.slot is not None else None
+    if slot is not None:
+        _check_slot_geometry(world, slot)
+    start = parse_pose(args.start, "--start")
+    profile = load_profile(args.profile)
+    req = ParkingRequest(world, profile, args.side, method=args.method,
+                         pose_source=args.pose_source, seed=args.seed, slot=slot,
+                         max_time_s=args.max_time_s)
+    out = Path(args.output)
+    robot, bridge = open_can_robot(args, profile)
+    live = None
+    try:
+        live = live_view_from_args(args)
+        with RunSink(out, record=bool(args.record), live=live) as sink:
+            summary = park_on_robot(robot, req, initial_pose=start, sink=sink)
+    finally:
+        robot.close()
+        if bridge is not None:
+            bridge.close()
+        if live is not None:
+            live.close()
+    summary["robot"] = args.robot
+    if args.record:
+        summary["bag"] = str(out / "run" / "run.mcap")
+    summary["run_folder"] = str(out)
+    out.mkdir(parents=True, exist_ok=True)
+    write_json(out / "summary.json", summary)
+    emit(summary, args.json, _park_robot_text(summary, out))
+    return 0
+
+
+def _park_robot_text(s: dict[str, Any], out: Path) -> str:
+    def f(key: str, fmt: str) -> str:
+        v = s.get(key)
+        return "-" if v is None else format(v, fmt)
+
+    return "\n".join([
+        f"{s['robot']} {s['scenario']} {s['side']} ({s['method']}, {s['pose_source']}): "
+        f"manoeuvre {s['manoeuvre_status']}"
+        + (f" ({s['manoeuvre_reason']})" if s["manoeuvre_reason"] else "")
+        + (f"; {s['failure_reason']}" if s["failure_reason"] else ""),
+        f"  ESTIMATED in the slot (no ground truth on the robot): heading "
+        f"{f('estimated_heading_error_deg', '.2f')} deg, lateral "
+        f"{f('estimated_lateral_offset_m', '.3f')} m, longitudinal "
+        f"{f('estimated_longitudinal_offset_m', '.3f')} m"
+        + (" (within the 'correct' bounds)" if s["estimated_within_correct_bounds"] else ""),
+        f"  slot {s['slot_source'] or 'not found'}, gear changes {s['gear_changes']}, "
+        f"{f('mission_time_s', '.1f')} s; written to {out}/",
+    ])
 
 
 def run_parking_with_sink(args: argparse.Namespace, req: Any, out: Path,
@@ -560,14 +646,135 @@ def _slot_row(world: Any, slot: Any, map_from_det: NDArray[np.float64],
     }
 
 
+def _detect_args(d: argparse.ArgumentParser) -> None:
+    """``detect-slots`` arguments: the scene ones (the scene optional with --bag) and the bag's."""
+    d.add_argument("scenario", nargs="?", default=None,
+                   help="built-in scene or scene file (with --bag: optional, to compare the "
+                        "slots with the scene's)")
+    d.add_argument("--side", default="both", help="left | right | both sides of the aisle")
+    d.add_argument("--pose-source", default="amcl",
+                   help="ground_truth | odometry | amcl (default amcl; simulator only)")
+    d.add_argument("--noise", default="default", help="default | none | harsh (simulator)")
+    d.add_argument("--profile", default="hunter2", help="robot profile name or YAML")
+    d.add_argument("--seed", type=int, default=0)
+    d.add_argument("--max-time-s", type=float, default=180.0,
+                   help="cap the simulated time (default 180)")
+    d.add_argument("--json", action="store_true", help="print one JSON line")
+    d.add_argument("--detector", default="scan_gaps",
+                   help="scan_gaps (ours, on laser odometry) | side_beams (thesis, on wheel "
+                        "odometry)")
+    d.add_argument("--bag", default=None, help="replay a rosbag2 folder / .mcap / .db3 or a "
+                   "ROS 1 .bag instead of driving the simulator")
+    d.add_argument("--scan", default="/scan", help="with --bag: sensor_msgs/LaserScan topic")
+    d.add_argument("--odom", default="/odom",
+                   help="with --bag: nav_msgs/Odometry topic; without it, odometry comes from "
+                        "the --odom-frame -> --base-frame transform on --tf")
+    d.add_argument("--tf", default="/tf", help="with --bag: tf topic")
+    d.add_argument("--odom-frame", default="odom", help="with --bag: tf odometry frame")
+    d.add_argument("--base-frame", default="base_link", help="with --bag: tf robot frame")
+    d.add_argument("--scan-period-s", type=float, default=0.05,
+                   help="with --bag: feed at most one scan per period, as the live search "
+                        "does at 20 Hz (0: every scan)")
+    d.set_defaults(func=_detect, side_choices=("left", "right", "both"))
+
+
+def _detect_bag(args: argparse.Namespace, sides: tuple[str, ...]) -> int:
+    """``detect-slots --bag FILE``: replay the bag's scans and odometry through the detector
+    (:func:`ackernav.missions.detect.detect_in_records`); slots in odom (and map) frames."""
+    from ackernav.errors import ConfigError
+    from ackernav.interop.bag import read_drive
+    from ackernav.missions.detect import DETECTORS, detect_in_records
+    from ackernav.progress import Progress
+
+    if args.detector not in DETECTORS:
+        raise ConfigError(f"--detector: unknown {args.detector!r}; one of {', '.join(DETECTORS)}")
+    if args.side not in args.side_choices:
+        raise ConfigError(f"--side: {args.side!r} is not one of {', '.join(args.side_choices)}")
+    if not (math.isfinite(args.scan_period_s) and args.scan_period_s >= 0):
+        raise ConfigError(f"--scan-period-s: must be >= 0, got {args.scan_period_s}")
+    world = None
+    if args.scenario is not None:
+        from ackernav.world import load_world
+
+        world = load_world(args.scenario)
+        _check_rows(world, sides)
+    drive = read_drive(args.bag, args.scan, args.odom, args.tf, args.odom_frame,
+                       args.base_frame)
+    m2o = [(t.stamp_ns, (t.x, t.y, t.yaw)) for t in drive.map_to_odom]
+    with Progress(len(drive.scans), "detect-slots") as bar:
+        rep = detect_in_records(drive.scans, drive.odometry, drive.laser_mount, args.detector,
+                                sides, m2o, args.scan_period_s,  # type: ignore[arg-type]
+                                on_scan=lambda _k: bar.update())
+    rows = [r.to_dict() for r in rep.slots]
+    s: dict[str, Any] = {
+        "bag": args.bag, "scan_topic": drive.scan_topic, "odometry": drive.odometry_source,
+        "laser_mount": list(drive.laser_mount), "map_to_odom": bool(m2o),
+        "detector": args.detector, "sides": list(sides), "scans_used": rep.scans_used,
+        "scans_outside_odometry": rep.scans_skipped, "duration_s": rep.duration_s,
+        "distance_m": rep.distance_m, "reported": len(rows), "slots": rows}
+    if world is not None:
+        s.update(_bag_vs_scene(world, sides, rows, drive))
+    lines = [f"{args.bag} ({args.detector}, {drive.scan_topic}, odometry "
+             f"{drive.odometry_source}): {len(rows)} slots in {rep.scans_used} scans, "
+             f"{rep.distance_m:.1f} m, {rep.duration_s:.1f} s",
+             "  side   x_odom  y_odom  yaw_deg  length_m depth_m  sigma_xy_m   x_map   y_map"]
+    for r in rows:
+        x, y, yaw = r["pose_odom"]
+        sig = r["sigma_xy_yaw"]
+        pm = r["pose_map"]
+        lines.append(f"  {r['side']:<5} {x:7.2f} {y:7.2f} {math.degrees(yaw):8.1f} "
+                     f"{r['length_m']:8.2f} {r['depth_m']:7.2f}  "
+                     + (f"{math.hypot(sig[0], sig[1]):9.3f}" if sig else f"{'-':>9}")
+                     + (f"  {pm[0]:7.2f} {pm[1]:7.2f}" if pm else "       -       -"))
+    if world is not None:
+        lines.append(f"  vs {world.name}: {s['matched_free_slots']} free slots matched, "
+                     f"{s['false_slots']} false, missed: {', '.join(s['missed_slots']) or '-'}")
+    emit(s, args.json, "\n".join(lines))
+    return 0
+
+
+def _bag_vs_scene(world: Any, sides: tuple[str, ...], rows: list[dict[str, Any]],
+                  drive: Any) -> dict[str, Any]:
+    """Each slot's nearest scene slot by map pose, and the free slots driven past without a
+    report (needs map -> odom in the bag)."""
+    from ackernav.errors import ConfigError
+    from ackernav.geometry.se2 import compose
+
+    if not drive.map_to_odom:
+        raise ConfigError("the bag has no map -> odom transform: its slots cannot be compared "
+                          "with the scene; run without the scenario")
+    last = drive.map_to_odom[-1]
+    final = compose(np.array([last.x, last.y, last.yaw]), drive.odometry[-1].pose)
+    side_slots = [sl for row in world.parking_rows if row.side in sides for sl in row.slots
+                  if _passed(sl, final, final)]
+    matched: set[str] = set()
+    false = 0
+    for r in rows:
+        x, y, _ = r["pose_map"]
+        near = min(world.slots, key=lambda sl: math.hypot(sl.pose.x - x, sl.pose.y - y))
+        err = math.hypot(near.pose.x - x, near.pose.y - y)
+        ok = bool(near.free and err <= near.length_m / 2)
+        r.update({"scene_slot": near.name, "scene_free": bool(near.free),
+                  "centre_error_m": err, "matches_free_slot": ok})
+        if ok:
+            matched.add(near.name)
+        else:
+            false += 1
+    return {"scenario": world.name, "matched_free_slots": len(matched), "false_slots": false,
+            "missed_slots": [sl.name for sl in side_slots if sl.free and sl.name not in matched]}
+
+
 def _detect(args: argparse.Namespace) -> int:
     from ackernav.errors import ConfigError
     from ackernav.robot.profile import load_profile
     from ackernav.world import load_world
 
+    sides_of = {"both": ("left", "right"), "left": ("left",), "right": ("right",)}
     if args.bag is not None:
-        raise ConfigError("--bag: detecting slots in a recorded bag is not supported yet; run "
-                          "without --bag to detect in the simulator")
+        return _detect_bag(args, sides_of.get(args.side, (args.side,)))
+    if args.scenario is None:
+        raise ConfigError("detect-slots: name a scenario to drive in the simulator, or replay "
+                          "a bag with --bag FILE")
     _check_common(args)
     world = load_world(args.scenario)
     sides: tuple[str, ...] = ("left", "right") if args.side == "both" else (args.side,)

@@ -61,6 +61,8 @@ class RunSinkOptions:
     footprint_period_s: float = opt(0.0, ge=0.0)
     slots_period_s: float = opt(0.0, ge=0.0, doc="slot markers (unchanged slots never repeat)")
     max_event_markers: int = opt(100, ge=1, doc="newest events kept on /events")
+    local_plan_max_offset_m: float = opt(1.0, gt=0.0,
+                                         doc="skip a /local_plan starting further away")
     flush_period_s: float = opt(1.0, gt=0.0, doc="wall time between complete MCAP chunks")
     scan_topic: str = opt("/scan")
     slots_topic: str = opt("/parking/slots")
@@ -121,6 +123,8 @@ class RunSink:
         self._pose = (0.0, 0.0)
         self._slots_key: tuple[Any, ...] | None = None
         self._events: list[tuple[int, float, float, str]] = []
+        self._amcl_stamp = -1
+        self._nav_events: dict[int, int] = {}
         self.counts: dict[str, int] = {}
 
     # Where things go -------------------------------------------------------------------------
@@ -298,6 +302,39 @@ class RunSink:
         events = list(self._events)
         self._emit(self.options.events_topic, _MARKERS, lambda: event_markers(events),
                    stamp_ns)
+
+    def navigation(self, stamp_ns: int, navigator: Any, pose_source: Any = None,
+                   pose: ArrayLike | None = None) -> None:
+        """What a navigator and its pose source expose beyond the standard topics:
+        ``/local_plan`` (the controller's ``local_plan``, if it has one and, given the robot's
+        map ``pose``, it starts within ``local_plan_max_offset_m`` of it: a controller not
+        being ticked keeps a stale one), ``/amcl_pose`` (an AMCL source's last filter update:
+        mean and covariance, each once) and the navigator's new events (not plans) on
+        ``/events``."""
+        if not self.enabled:
+            return
+        local = getattr(getattr(navigator, "controller", None), "local_plan", None)
+        if local is not None and len(local) >= 1:
+            near = True
+            if pose is not None:
+                p = np.asarray(pose, float)
+                near = bool(np.hypot(*(local.poses[0, :2] - p[:2]))
+                            <= self.options.local_plan_max_offset_m)
+            if near:
+                self.path(stamp_ns, local, "/local_plan")
+        est = getattr(pose_source, "last", None)
+        if getattr(pose_source, "name", "") == "amcl" and est is not None:
+            first = "/amcl_pose" not in self._last
+            if (est.updated or first) and est.stamp_ns != self._amcl_stamp:
+                self._amcl_stamp = int(est.stamp_ns)
+                self.amcl_pose(int(est.stamp_ns), est.pose.as_array(), est.covariance)
+        events = getattr(navigator, "events", None)
+        if events is not None:
+            done = self._nav_events.get(id(navigator), 0)
+            for e in events[done:]:
+                if e.kind != "plan":
+                    self.event(stamp_ns, str(e.kind))
+            self._nav_events[id(navigator)] = len(events)
 
     # Life cycle ------------------------------------------------------------------------------
     def close(self) -> None:

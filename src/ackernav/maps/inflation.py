@@ -8,6 +8,7 @@ the inscribed radius of a lethal cell, where they become 253 (Nav2, ``inflate_un
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -43,6 +44,13 @@ def cost_lut(resolution_m: float, inflation_radius_m: float, cost_scaling_factor
     return lut
 
 
+@functools.lru_cache(maxsize=32)
+def _cost_lut_cached(resolution_m: float, inflation_radius_m: float, cost_scaling_factor: float,
+                     inscribed_radius_m: float) -> NDArray[np.uint8]:
+    """:func:`cost_lut`, once per parameter set (costmaps inflate at 10 Hz)."""
+    return cost_lut(resolution_m, inflation_radius_m, cost_scaling_factor, inscribed_radius_m)
+
+
 def inflate(lethal_mask: NDArray[np.bool_], resolution_m: float, inflation_radius_m: float,
             cost_scaling_factor: float, inscribed_radius_m: float,
             unknown_mask: NDArray[np.bool_] | None = None) -> NDArray[np.uint8]:
@@ -61,6 +69,7 @@ def inflate(lethal_mask: NDArray[np.bool_], resolution_m: float, inflation_radiu
         if unknown.shape != lethal.shape:
             raise ConfigError(f"inflate: unknown_mask shape {unknown.shape} != "
                               f"lethal_mask shape {lethal.shape}")
-    lut = cost_lut(resolution_m, inflation_radius_m, cost_scaling_factor, inscribed_radius_m)
+    lut = _cost_lut_cached(resolution_m, inflation_radius_m, cost_scaling_factor,
+                           inscribed_radius_m)
     out: NDArray[np.uint8] = inflate_lut(lethal, unknown & ~lethal, lut)
     return out

@@ -84,6 +84,8 @@ def run_navigation(req: NavigationRequest, out_dir: Path | None = None, *, gif: 
     deadline = req.max_time_s
     contacts: list[Any] = []
     xte: list[float] = []
+    xte_true: list[float] = []
+    loc_err: list[float] = []
     steer: list[float] = []
     est_poses: list[np.ndarray] = []
     planned_length = math.nan
@@ -93,7 +95,8 @@ def run_navigation(req: NavigationRequest, out_dir: Path | None = None, *, gif: 
     v_meas = (0.0, 0.0)
     try:
         while t < deadline:
-            pose = stack.estimate(obs, info)
+            pose, raw = stack.navigation_pose(obs, info, dt)
+            loc_err.append(math.hypot(raw[0] - info.true_pose.x, raw[1] - info.true_pose.y))
             est_poses.append(pose)
             cmd = nav.tick(t, pose, v_meas, obs.scans)
             reached_now = sum(1 for e in nav.events if e.kind == "goal_reached")
@@ -108,6 +111,8 @@ def run_navigation(req: NavigationRequest, out_dir: Path | None = None, *, gif: 
                 deadline = min(req.max_time_s, leg_start_t + budget)
             if nav.path is not None and nav.status == "active":
                 xte.append(cross_track_error(pose[:2], nav.path.poses[:, :2]))
+                xte_true.append(cross_track_error(info.true_pose.as_array()[:2],
+                                                  nav.path.poses[:, :2]))
             if nav.status != "active":
                 break
             obs, info = sim.step(cmd, dt)
@@ -163,7 +168,13 @@ def run_navigation(req: NavigationRequest, out_dir: Path | None = None, *, gif: 
         "sim_time_s": t,
         "planned_length_m": planned_length,
         "path_length_m": dist,
+        # Tracking error of the pose the controller follows (the navigator's estimate), and
+        # of the true pose (which adds the localisation error).
         "cross_track_rms_m": float(np.sqrt(np.mean(np.square(xte)))) if xte else None,
+        "cross_track_rms_true_m": (float(np.sqrt(np.mean(np.square(xte_true))))
+                                   if xte_true else None),
+        "localization_rms_m": float(np.sqrt(np.mean(np.square(loc_err)))) if loc_err else None,
+        "localization_max_m": float(np.max(loc_err)) if loc_err else None,
         "steer_reversals": steer_reversals(np.asarray(steer)),
         "steer_reversals_per_10m": 10.0 * steer_reversals(np.asarray(steer)) / max(dist, 1e-9),
         # Static obstacles only: pedestrians are checked exactly by the simulator's contacts.
@@ -228,6 +239,7 @@ def _record(sink: Any, obs: Any, info: Any, pose: np.ndarray, cmd: Twist | Steer
     sink.costmap(ns, nav.global_costmap.costmap, "/global_costmap/costmap")
     if nav.path is not None:
         sink.path(ns, nav.path, "/plan")
+    sink.navigation(ns, nav, stack.pose_source, pose)  # /local_plan, /amcl_pose, /events
 
 
 def _write_run(out_dir: Path, summary: dict[str, Any], world: World, trace: Any,

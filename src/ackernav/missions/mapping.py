@@ -1,6 +1,7 @@
-"""A mapping drive in the simulator: a route follower drives the robot, the SLAM Mapper gets the
-scans and the odometry only (never the ground truth), and the map comes out in the odom frame
-of the first pose, as slam_toolbox's does. Ground truth is kept beside it for evaluation only.
+"""A mapping drive in the simulator: a route follower (``run_mapping``) or the keyboard
+(``TeleopMapping``) drives the robot, the SLAM Mapper gets the scans and the odometry only
+(never the ground truth), and the map comes out in the odom frame of the first pose, as
+slam_toolbox's does. Ground truth is kept beside it for evaluation only.
 """
 
 from __future__ import annotations
@@ -9,6 +10,7 @@ import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -18,12 +20,12 @@ from ackernav.errors import AckernavError
 from ackernav.geometry.se2 import Pose2D, compose, relative, wrap_angle
 from ackernav.maps.grid import OccupancyGrid
 from ackernav.missions.route_follower import RouteFollower, RouteFollowerOptions
-from ackernav.robot.interface import LaserScan, Odometry
+from ackernav.robot.interface import LaserScan, Odometry, SteerCommand, Twist
 from ackernav.robot.profile import RobotProfile, load_profile
 from ackernav.slam.mapper import Mapper, MapperOptions
 from ackernav.world.model import World
 
-__all__ = ["MappingError", "MappingOptions", "MappingResult", "map_agreement",
+__all__ = ["MappingError", "MappingOptions", "MappingResult", "TeleopMapping", "map_agreement",
            "odometry_at", "run_mapping"]
 
 FloatArray = NDArray[np.float64]
@@ -122,85 +124,157 @@ def _truth_at(stamps_ns: NDArray[np.int64], times_ns: NDArray[np.int64],
     return out
 
 
+class _Drive:
+    """What both drives share: the simulator, the mapper fed scans with odometry interpolated
+    at their stamps (every ``scan_every``-th), and the ground truth kept for evaluation."""
+
+    def __init__(self, world: World, seed: int, noise: str, profile: RobotProfile | str,
+                 o: MappingOptions, start: Pose2D | None) -> None:
+        from ackernav.sim import SimOptions, Simulator
+
+        self.world, self.seed, self.noise, self.o = world, seed, noise, o
+        self.profile = load_profile(profile) if isinstance(profile, str) else profile
+        self.sim = Simulator(world, self.profile, SimOptions(noise=noise))
+        self.obs, info = self.sim.reset(seed, start=start)
+        self.start = self.sim.odom_origin
+        m = self.profile.laser_mount
+        self.mapper = Mapper(o.mapper, (m.x_m, m.y_m, m.yaw_rad))
+        self.stamps: list[int] = []
+        self.est: list[FloatArray] = []
+        self.odo: list[FloatArray] = []
+        self.true_t: list[int] = [0]
+        self.true_p: list[FloatArray] = [info.true_pose.as_array()]
+        self.scan_count = 0
+        self.contacts = 0
+        self.last_contact = ""
+        self.t0 = time.perf_counter()
+        self._feed(tuple(self.obs.scans), self.obs.odom, self.obs.odom)
+
+    def _feed(self, scans: tuple[LaserScan, ...], before: Odometry, after: Odometry) -> None:
+        for scan in scans:
+            self.scan_count += 1
+            if (self.scan_count - 1) % self.o.scan_every:
+                continue
+            stamp = int(scan.stamp_ns)
+            pose = odometry_at(stamp, before, after)
+            self.est.append(self.mapper.add_scan(scan, pose))
+            self.odo.append(pose)
+            self.stamps.append(stamp)
+
+    def here(self) -> FloatArray:
+        """The latest SLAM pose moved on by odometry since that scan (odom frame of the
+        first pose)."""
+        odom_pose = np.array([self.obs.odom.x, self.obs.odom.y, self.obs.odom.yaw])
+        if not self.est:
+            return odom_pose
+        return compose(self.est[-1], relative(self.odo[-1], odom_pose))
+
+    def step(self, cmd: Twist | SteerCommand) -> Any:
+        """Send ``cmd`` for one control period, feed the new scans; returns the SimInfo."""
+        prev = self.obs.odom
+        self.obs, info = self.sim.step(cmd, self.o.control_dt_s)
+        self.contacts += len(info.contacts)
+        if info.contacts:
+            self.last_contact = str(info.contacts[0])
+        self.true_t.append(int(round(info.time_s * 1e9)))
+        self.true_p.append(info.true_pose.as_array())
+        self._feed(tuple(self.obs.scans), prev, self.obs.odom)
+        return info
+
+    def result(self, route_name: str, reached: bool) -> MappingResult:
+        """Optimise, build the grid and pair the estimate with the truth."""
+        if not self.est:
+            raise MappingError(f"{self.world.name} {route_name}: no scans were taken")
+        self.mapper.optimize()
+        grid = self.mapper.build_grid()
+        wall = time.perf_counter() - self.t0
+        stamps_arr = np.asarray(self.stamps, dtype=np.int64)
+        truth = _truth_at(stamps_arr, np.asarray(self.true_t, dtype=np.int64),
+                          np.asarray(self.true_p))
+        travel = (float(np.hypot(*np.diff(truth[:, :2], axis=0).T).sum())
+                  if len(truth) > 1 else 0.0)
+        return MappingResult(self.world.name, route_name, self.seed, self.noise, self.mapper,
+                             grid, self.start, stamps_arr, self.mapper.poses(),
+                             np.asarray(self.odo), truth, self.sim.time_s, wall, travel,
+                             reached, self.contacts, {"scans_seen": float(self.scan_count)})
+
+
 def run_mapping(world: World, route_name: str, seed: int = 0, noise: str = "default",
                 profile: RobotProfile | str = "hunter2", options: MappingOptions | None = None,
                 on_step: Callable[[float], None] | None = None) -> MappingResult:
     """Drive ``route_name`` of ``world`` with a pure-pursuit follower (on odometry), map with
     scans and odometry only, optimise, and build the grid; ``on_step(progress_m)`` per step."""
-    from ackernav.sim import SimOptions, Simulator
-
     o = options or MappingOptions()
-    prof = load_profile(profile) if isinstance(profile, str) else profile
     route = world.route(route_name)
-    sim = Simulator(world, prof, SimOptions(noise=noise))
-    obs, info = sim.reset(seed, start=route.start)
-    start = sim.odom_origin
-    follower = RouteFollower(route, prof.wheelbase_m, o.follower)
-    # the follower works in the odom frame: the route expressed relative to the start
-    m = prof.laser_mount
-    mapper = Mapper(o.mapper, (m.x_m, m.y_m, m.yaw_rad))
+    d = _Drive(world, seed, noise, profile, o, route.start)
+    follower = RouteFollower(route, d.profile.wheelbase_m, o.follower)
     goal_len = follower.length_m if o.max_distance_m <= 0 else min(o.max_distance_m,
                                                                   follower.length_m)
     t_limit = o.max_time_factor * goal_len / o.follower.speed_mps + 5.0
-    stamps: list[int] = []
-    est: list[FloatArray] = []
-    odo: list[FloatArray] = []
-    true_t: list[int] = [0]
-    true_p: list[FloatArray] = [info.true_pose.as_array()]
-    scan_count = 0
-    contacts = 0
     best_progress, progress_t = 0.0, 0.0
-    prev_odom = obs.odom
-    start_arr = start.as_array()
-    t0 = time.perf_counter()
-
-    def feed(scans: tuple[LaserScan, ...], before: Odometry, after: Odometry) -> None:
-        nonlocal scan_count
-        for scan in scans:
-            scan_count += 1
-            if (scan_count - 1) % o.scan_every:
-                continue
-            stamp = int(scan.stamp_ns)
-            pose = odometry_at(stamp, before, after)
-            est.append(mapper.add_scan(scan, pose))
-            odo.append(pose)
-            stamps.append(stamp)
-
-    feed(tuple(obs.scans), obs.odom, obs.odom)
-    while not follower.done and sim.time_s < t_limit:
-        odom_pose = np.array([obs.odom.x, obs.odom.y, obs.odom.yaw])
-        # the follower steers on the latest SLAM pose moved on by odometry since that scan,
-        # seen from the known start (wheel odometry alone drifts off the route)
-        here = compose(est[-1], relative(odo[-1], odom_pose))
-        cmd = follower.command(compose(start_arr, here))
+    start_arr = d.start.as_array()
+    while not follower.done and d.sim.time_s < t_limit:
+        # the follower steers on the SLAM pose seen from the known start (wheel odometry
+        # alone drifts off the route)
+        cmd = follower.command(compose(start_arr, d.here()))
         if o.max_distance_m > 0 and follower.progress_m >= o.max_distance_m:
             break
-        obs, info = sim.step(cmd, o.control_dt_s)
-        contacts += len(info.contacts)
-        true_t.append(int(round(info.time_s * 1e9)))
-        true_p.append(info.true_pose.as_array())
-        feed(tuple(obs.scans), prev_odom, obs.odom)
-        prev_odom = obs.odom
+        info = d.step(cmd)
         if on_step is not None:
             on_step(follower.progress_m)
         if follower.progress_m > best_progress + 0.05:
-            best_progress, progress_t = follower.progress_m, sim.time_s
-        elif sim.time_s - progress_t > o.stall_timeout_s:
+            best_progress, progress_t = follower.progress_m, d.sim.time_s
+        elif d.sim.time_s - progress_t > o.stall_timeout_s:
             why = f" (last contact: {info.contacts[0]})" if info.contacts else ""
             raise MappingError(f"{world.name} {route_name}: no progress along the route for "
                                f"{o.stall_timeout_s:.0f} s at {info.true_pose}{why}")
-    if not est:
-        raise MappingError(f"{world.name} {route_name}: no scans were taken")
-    mapper.optimize()
-    grid = mapper.build_grid()
-    wall = time.perf_counter() - t0
-    stamps_arr = np.asarray(stamps, dtype=np.int64)
-    truth = _truth_at(stamps_arr, np.asarray(true_t, dtype=np.int64), np.asarray(true_p))
-    odo_arr = np.asarray(odo)
-    travel = float(np.hypot(*np.diff(truth[:, :2], axis=0).T).sum()) if len(truth) > 1 else 0.0
-    return MappingResult(world.name, route_name, seed, noise, mapper, grid, start, stamps_arr,
-                         mapper.poses(), odo_arr, truth, sim.time_s, wall, travel,
-                         follower.done, contacts, {"scans_seen": float(scan_count)})
+    return d.result(route_name, follower.done)
+
+
+class TeleopMapping:
+    """A keyboard mapping session in the simulator: ``step(cmd)`` once per control period
+    (``options.control_dt_s``) with the keys' command, ``finish()`` optimises and returns the
+    map. The mapper sees scans and odometry only; the truth is kept for evaluation."""
+
+    def __init__(self, world: World, seed: int = 0, noise: str = "default",
+                 profile: RobotProfile | str = "hunter2", options: MappingOptions | None = None,
+                 start: Pose2D | None = None) -> None:
+        self._drive = _Drive(world, seed, noise, profile, options or MappingOptions(), start)
+        self.steps = 0
+
+    @property
+    def profile(self) -> RobotProfile:
+        """The robot profile driven."""
+        return self._drive.profile
+
+    @property
+    def time_s(self) -> float:
+        """Simulated time so far."""
+        return float(self._drive.sim.time_s)
+
+    @property
+    def contacts(self) -> int:
+        """Contacts with obstacles so far."""
+        return self._drive.contacts
+
+    @property
+    def scans_mapped(self) -> int:
+        """Scans given to the mapper so far."""
+        return len(self._drive.stamps)
+
+    @property
+    def pose(self) -> FloatArray:
+        """The SLAM pose now, in the map (odom frame of the first pose)."""
+        return self._drive.here()
+
+    def step(self, cmd: Twist | SteerCommand) -> Any:
+        """Drive ``cmd`` for one control period; returns the simulator's info."""
+        self.steps += 1
+        return self._drive.step(cmd)
+
+    def finish(self) -> MappingResult:
+        """Optimise the pose graph and build the map (``route_name`` is ``"teleop"``)."""
+        return self._drive.result("teleop", True)
 
 
 def map_agreement(grid: OccupancyGrid, truth: OccupancyGrid, grid_pose_in_truth: Pose2D,

@@ -41,7 +41,7 @@ from ackernav.sim.trace import TraceRecorder
 from ackernav.slam.laser_odometry import LaserOdometry
 from ackernav.world.model import Slot, World
 
-__all__ = ["ParkingRequest", "aisle_goal", "run_parking"]
+__all__ = ["ParkingRequest", "aisle_goal", "parking_monitor", "run_parking"]
 
 Method = Literal["planned", "scripted"]
 
@@ -99,13 +99,16 @@ def run_parking(req: ParkingRequest, out_dir: Path | None = None, *, gif: bool =
     sim, nav = stack.sim, stack.navigator
     origin = sim.odom_origin.as_array()           # ground truth: evaluation only
     lo = LaserOdometry(stack.laser_mount)
+    lo_gate = _MotionGate()
     planned = req.method == "planned"
     detector: Any = (ScanGapsDetector(sides=(req.side,)) if planned
                      else SideBeamsDetector())
     manoeuvre: Any
 
     def estimator(slot: DetectedSlot) -> DetectedSlot | None:
-        cands = [s for s in detector.estimate() if s.side == slot.side]
+        # Any length: the slot is chosen, only its estimate is refined (a known slot may be
+        # shorter than what the search reports).
+        cands = [s for s in detector.estimate(min_length_m=0.5) if s.side == slot.side]
         if not cands:
             return None
         best: DetectedSlot = min(cands, key=lambda s: math.hypot(s.pose.x - slot.pose.x,
@@ -114,10 +117,7 @@ def run_parking(req: ParkingRequest, out_dir: Path | None = None, *, gif: bool =
 
     manoeuvre = (PlannedManoeuvre(prof, estimator=estimator, obstacles=detector.obstacle_points)
                  if planned else ScriptedManoeuvre())
-    monitor = CollisionMonitor(CollisionMonitorOptions(stop_margin_m=0.02, side_margin_m=0.0,
-                                                       slowdown_margin_m=0.0,
-                                                       time_before_collision_s=0.3),
-                               prof.footprint, prof.wheelbase_m)
+    monitor = parking_monitor(prof)
     rec = TraceRecorder(prof.footprint, stack.laser_mount)
     rec.add(obs, info)
     if sink is not None:
@@ -136,7 +136,9 @@ def run_parking(req: ParkingRequest, out_dir: Path | None = None, *, gif: bool =
     while t < req.max_time_s:
         pose_map = stack.estimate(obs, info)
         scans = [s for s in obs.scans if abs(s.stamp_ns - obs.stamp_ns) < 2_000_000]
-        lo_pose = lo.update(scans[-1], obs.odom.pose) if scans else lo.predict(obs.odom.pose)
+        # Match scans only when the robot moved (a stand-still scan adds nothing).
+        lo_pose = (lo.update(scans[-1], obs.odom.pose)
+                   if scans and lo_gate.moved(obs.odom.pose) else lo.predict(obs.odom.pose))
         det_pose = lo_pose if planned else obs.odom.pose
         if phase == "search":
             for scan in scans:
@@ -162,7 +164,7 @@ def run_parking(req: ParkingRequest, out_dir: Path | None = None, *, gif: bool =
         else:
             if planned:
                 for scan in scans:
-                    detector.update(scan, det_pose)
+                    detector.update(scan, det_pose, report=False)
             cmd = manoeuvre.tick(t, det_pose, obs.odom, obs.scans)
             if planned:
                 cmd, stopped = _monitored(cmd, monitor, nav, pose_map, obs.scans, prof, stack)
@@ -232,8 +234,26 @@ def _record(sink: Any, obs: Any, pose_map: NDArray[np.float64], cmd: Twist | Ste
     parts = NavParts(stack.static_map, stack.navigator, stack.pose_source, stack.laser_mount,
                      stack.nominal_speed_mps)
     record_tick(sink, obs, pose_map, cmd, parts, stack.profile)
-    sink.slots(obs.stamp_ns, [dataclasses.replace(
-        s, pose=Pose2D.from_array(compose(map_to_det, s.pose.as_array()))) for s in slots])
+    in_map = [dataclasses.replace(s, pose=Pose2D.from_array(compose(map_to_det,
+                                                                    s.pose.as_array())))
+              for s in slots]
+    sink.slots(obs.stamp_ns, in_map)
+    sink.navigation(obs.stamp_ns, stack.navigator, stack.pose_source, pose_map)
+    announced = stack.extras.setdefault("recorded_slot_stamps", set())
+    for s in in_map:  # one /events marker per newly reported slot
+        if (s.side, s.stamp_ns) not in announced:
+            announced.add((s.side, s.stamp_ns))
+            sink.event(obs.stamp_ns, f"slot {s.side} {s.length_m:.2f} x {s.depth_m:.2f} m at "
+                                     f"{s.pose.x:.2f}, {s.pose.y:.2f}")
+
+
+def parking_monitor(prof: RobotProfile) -> CollisionMonitor:
+    """The tight collision monitor of the planned manoeuvre (also used on a real robot by
+    :mod:`ackernav.missions.live_park`)."""
+    return CollisionMonitor(CollisionMonitorOptions(stop_margin_m=0.02, side_margin_m=0.0,
+                                                    slowdown_margin_m=0.0,
+                                                    time_before_collision_s=0.3),
+                            prof.footprint, prof.wheelbase_m)
 
 
 def _monitored(cmd: Twist | SteerCommand, monitor: CollisionMonitor, nav: Any,
@@ -248,6 +268,24 @@ def _monitored(cmd: Twist | SteerCommand, monitor: CollisionMonitor, nav: Any,
         steer = cmd.steer_rad if isinstance(cmd, SteerCommand) else 0.0
         return SteerCommand(0.0, steer), 1
     return cmd, 0
+
+
+class _MotionGate:
+    """True once the pose moved ``min_d_m`` or turned ``min_a_rad`` since the last True (AMCL's
+    update_min_d / update_min_a rule, applied to laser odometry)."""
+
+    def __init__(self, min_d_m: float = 0.005, min_a_rad: float = 0.005) -> None:
+        self.min_d_m, self.min_a_rad = min_d_m, min_a_rad
+        self._last: NDArray[np.float64] | None = None
+
+    def moved(self, pose: NDArray[np.float64]) -> bool:
+        p = np.asarray(pose, dtype=float)
+        last = self._last
+        if last is not None and math.hypot(p[0] - last[0], p[1] - last[1]) < self.min_d_m \
+                and abs(math.remainder(p[2] - last[2], 2 * math.pi)) < self.min_a_rad:
+            return False
+        self._last = p.copy()
+        return True
 
 
 def _known_slot(req: ParkingRequest, map_to_odom: NDArray[np.float64]) -> DetectedSlot:

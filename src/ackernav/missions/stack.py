@@ -13,13 +13,14 @@ from numpy.typing import NDArray
 
 from ackernav.config import opt
 from ackernav.errors import ConfigError
-from ackernav.geometry.se2 import Pose2D, compose, inverse
+from ackernav.geometry.se2 import Pose2D
 from ackernav.maps.costmap import CostmapOptions, GlobalCostmap, LocalCostmap
 from ackernav.maps.footprint_cost import footprint_cost
 from ackernav.maps.grid import Costmap2D, OccupancyGrid
 from ackernav.maps.raster import rasterize_world
 from ackernav.navigation.dynamic_obstacles import DynamicObstacleTracker
 from ackernav.navigation.navigator import Navigator, NavigatorOptions
+from ackernav.navigation.pose_smoother import MapOdomSmoother, PoseSmootherOptions
 from ackernav.robot.interface import Observation
 from ackernav.robot.profile import RobotProfile
 from ackernav.sim import SimInfo, SimOptions, Simulator
@@ -47,9 +48,13 @@ class StackOptions:
     local_size_m: float = opt(9.0, ge=3.0, le=50.0)
     planner_overrides: tuple[tuple[str, Any], ...] = opt(())
     controller_overrides: tuple[tuple[str, Any], ...] = opt(())
+    amcl_overrides: tuple[tuple[str, Any], ...] = opt(())
     navigator: NavigatorOptions = opt(NavigatorOptions())
     perturb_start: bool = opt(True)
     track_moving_obstacles: bool = opt(True)
+    # The navigator's pose uses a smoothed map -> odom (AMCL's steps spread over about a
+    # second); ``enabled: false`` is stock Nav2 (the controller sees every correction).
+    pose_smoother: PoseSmootherOptions = opt(PoseSmootherOptions())
 
 
 @dataclass
@@ -66,10 +71,18 @@ class NavStack:
     laser_mount: NDArray[np.float64]
     nominal_speed_mps: float
     extras: dict[str, Any] = field(default_factory=dict)
+    smoother: MapOdomSmoother = field(default_factory=MapOdomSmoother)
 
     def estimate(self, obs: Observation, info: SimInfo) -> NDArray[np.float64]:
         """Pose estimate in the map frame from the configured pose source."""
         return np.asarray(self.pose_source.update(obs, info), dtype=float)
+
+    def navigation_pose(self, obs: Observation, info: SimInfo,
+                        dt_s: float) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """(smoothed pose for the navigator, raw estimate), both in the map frame, after a
+        tick of ``dt_s`` seconds."""
+        raw = self.estimate(obs, info)
+        return self.smoother.pose(self.map_to_odom, obs.odom.pose, dt_s), raw
 
     @property
     def map_to_odom(self) -> NDArray[np.float64]:
@@ -77,73 +90,51 @@ class NavStack:
         return np.asarray(self.pose_source.map_to_odom, dtype=float)
 
 
-class _TruthSource:
-    """Ground truth (debugging only)."""
+class _PoseSourceAdapter:
+    """A :mod:`ackernav.localization.pose_source` source behind the stack's ``update(obs,
+    info) -> pose`` / ``reset_at(pose, obs)`` calls (the ground truth comes from ``info``)."""
 
-    name = "ground_truth"
+    def __init__(self, name: str, grid: OccupancyGrid, profile: RobotProfile,
+                 mount: NDArray[np.float64], rng: np.random.Generator,
+                 amcl: Mapping[str, Any] | None = None) -> None:
+        from ackernav.config import from_mapping
+        from ackernav.localization.options import AmclOptions
+        from ackernav.localization.pose_source import make_pose_source
 
-    def __init__(self) -> None:
-        self.map_to_odom = np.zeros(3)
-
-    def reset(self, sim: Simulator, obs: Observation) -> None:
-        self.map_to_odom = sim.odom_origin.as_array()
-
-    def update(self, obs: Observation, info: SimInfo) -> NDArray[np.float64]:
-        pose = info.true_pose.as_array()
-        self.map_to_odom = compose(pose, inverse(obs.odom.pose))
-        return pose
-
-
-class _OdometrySource:
-    """Wheel odometry with map -> odom fixed by the (exactly known) start pose."""
-
-    name = "odometry"
-
-    def __init__(self) -> None:
-        self.map_to_odom = np.zeros(3)
-
-    def reset(self, sim: Simulator, obs: Observation) -> None:
-        self.map_to_odom = sim.odom_origin.as_array()
-
-    def reset_at(self, pose: Pose2D, obs: Observation) -> None:
-        """Fix map -> odom so that the robot is at ``pose`` (map frame) now."""
-        self.map_to_odom = compose(pose.as_array(), inverse(obs.odom.pose))
-
-    def update(self, obs: Observation, info: SimInfo | None) -> NDArray[np.float64]:
-        return compose(self.map_to_odom, obs.odom.pose)
-
-
-class _AmclSource:
-    """AMCL on the static map, initialised at the nominal start with the thesis's by-hand
-    uncertainty (the true start differs by the trial's perturbation)."""
-
-    name = "amcl"
-
-    def __init__(self, grid: OccupancyGrid, profile: RobotProfile, mount: NDArray[np.float64],
-                 rng: np.random.Generator, model: str = "ackermann") -> None:
-        from ackernav.localization import Amcl, AmclOptions
-
-        self._amcl = Amcl(AmclOptions(robot_model_type=model), grid, mount, rng, profile)
-        self.map_to_odom = np.zeros(3)
+        self.name = name
+        self._truth: Pose2D | None = None
+        # The thesis set the initial pose by hand in RViz: 0.2 m and 5 deg standard deviations.
+        cov = np.diag([0.04, 0.04, math.radians(5.0) ** 2])
+        options = from_mapping(AmclOptions, {"robot_model_type": "ackermann", **(amcl or {})},
+                               source="stack", section="amcl_overrides")
+        self._source = make_pose_source(name, truth=self._true_pose, grid=grid,
+                                        profile=profile, rng=rng, laser_mount=mount,
+                                        initial_covariance=cov, options=options)
         self.last: Any = None
 
-    def reset(self, sim: Simulator | None, obs: Observation, nominal: Pose2D) -> None:
-        self._amcl.initialize(nominal, 0.04, 0.04, math.radians(5.0) ** 2,
-                              stamp_ns=obs.stamp_ns)
-        self.map_to_odom = compose(nominal.as_array(), inverse(obs.odom.pose))
+    def _true_pose(self) -> Pose2D:
+        if self._truth is None:
+            raise ConfigError("pose_source ground_truth: no true pose yet (simulation only)")
+        return self._truth
 
-    def reset_at(self, pose: Pose2D, obs: Observation) -> None:
-        """Initialise the filter around ``pose`` (map frame), as at a trial's start."""
-        self.reset(None, obs, pose)
+    @property
+    def map_to_odom(self) -> NDArray[np.float64]:
+        """The source's map -> odom transform."""
+        return np.asarray(self._source.map_to_odom, dtype=float)
+
+    def reset_at(self, pose: Pose2D, obs: Observation, info: SimInfo | None = None) -> None:
+        """Start at ``pose`` (map frame) given the observation of that moment."""
+        if info is not None:
+            self._truth = info.true_pose
+        self._source.reset(pose, obs.odom, obs.scans[-1] if obs.scans else None)
 
     def update(self, obs: Observation, info: SimInfo | None) -> NDArray[np.float64]:
-        est = None
-        for scan in obs.scans or (None,):
-            est = self._amcl.update(obs.odom, scan)
-        assert est is not None
+        """The pose (map frame) after this tick's odometry and scans."""
+        if info is not None:
+            self._truth = info.true_pose
+        est = self._source.update(obs.odom, obs.scans)
         self.last = est
-        self.map_to_odom = np.asarray(self._amcl.map_to_odom, dtype=float)
-        return compose(self.map_to_odom, obs.odom.pose)
+        return np.asarray(est.pose.as_array(), dtype=float)
 
 
 def _pairs(mapping: Mapping[str, Any] | None) -> tuple[tuple[str, Any], ...]:
@@ -204,15 +195,11 @@ def build_navigation(grid: OccupancyGrid, profile: RobotProfile, options: StackO
                           dynamic)
     m = profile.laser_mount
     mount = np.array([m.x_m, m.y_m, m.yaw_rad])
-    source: Any
-    if o.pose_source == "ground_truth":
-        source = _TruthSource()
-    elif o.pose_source == "odometry":
-        source = _OdometrySource()
-    elif o.pose_source == "amcl":
-        source = _AmclSource(grid, profile, mount, np.random.default_rng(seed + 104729))
-    else:  # pragma: no cover - guarded by the options record
+    if o.pose_source not in POSE_SOURCES:  # pragma: no cover - guarded by the options record
         raise ConfigError(f"pose_source: unknown {o.pose_source!r}; one of {POSE_SOURCES}")
+    source = _PoseSourceAdapter(o.pose_source, grid, profile, mount,
+                                np.random.default_rng(seed + 104729),
+                                dict(o.amcl_overrides))
     speed = float(getattr(getattr(controller, "options", None), "desired_linear_vel",
                           getattr(getattr(controller, "options", None), "vx_max", 0.5)))
     return NavParts(grid, navigator, source, mount, speed)
@@ -228,18 +215,17 @@ def build_stack(world: World, profile: RobotProfile, options: StackOptions, seed
     grid = rasterize_world(world, o.map_resolution_m)
     parts = build_navigation(grid, profile, o, seed, nominal)
     source = parts.pose_source
-    if o.pose_source == "amcl":
-        source.reset(sim, obs, nominal)
-    else:
-        source.reset(sim, obs)
+    # Odometry starts from the exactly known (perturbed) start; AMCL from the nominal one
+    # with the by-hand covariance; the ground truth ignores it.
+    source.reset_at(nominal if o.pose_source == "amcl" else sim.odom_origin, obs, info)
     stack = NavStack(world, profile, sim, grid, parts.navigator, o, source, parts.laser_mount,
-                     parts.nominal_speed_mps)
+                     parts.nominal_speed_mps, smoother=MapOdomSmoother(o.pose_smoother))
     return stack, obs, info
 
 
 def stack_options(**kw: Any) -> StackOptions:
     """StackOptions from keyword arguments with mapping-valued overrides."""
-    for key in ("planner_overrides", "controller_overrides"):
+    for key in ("planner_overrides", "controller_overrides", "amcl_overrides"):
         if key in kw and not isinstance(kw[key], tuple):
             kw[key] = _pairs(kw[key])
     return StackOptions(**kw)

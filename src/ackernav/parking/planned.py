@@ -198,7 +198,8 @@ class PlannedManoeuvre:
             return False
         park = reverse_moves(moves)
         budget = self.options.max_gear_changes - self._gears
-        if len(park) > budget:
+        # Approaching, the robot drives forward; otherwise it continues from its last move.
+        if _gear_changes(park, 1 if approach else self._last_dir) > budget:
             return False
         self.plan = park
         if approach:
@@ -312,6 +313,16 @@ class PlannedManoeuvre:
     def _abort(self, reason: str) -> None:
         self._status = "aborted"
         self._reason = reason
+
+
+def _gear_changes(moves: Sequence[Move], direction: int) -> int:
+    """Direction switches driving ``moves`` after moving in ``direction``."""
+    changes = 0
+    for m in moves:
+        if m.direction != direction:
+            changes += 1
+            direction = m.direction
+    return changes
 
 
 def _pose_gap(a: NDArray[np.float64], b: NDArray[np.float64]) -> float:

@@ -76,6 +76,12 @@ class ScanGapsDetector:
         self._frame: NDArray[np.float64] | None = None
         self._hits = np.zeros((self._nx, self._ny), dtype=np.uint16)
         self._ysum = np.zeros((self._nx, self._ny), dtype=np.float32)
+        # Incremental summaries for the kerb search: per cell, "this lateral bin or a
+        # neighbour was hit in this column"; per lateral bin, how many columns that holds
+        # and how many hits it has.
+        self._seen3 = np.zeros((self._nx, self._ny), dtype=np.bool_)
+        self._seen3_cols = np.zeros(self._ny, dtype=np.int64)
+        self._lat_hits = np.zeros(self._ny, dtype=np.int64)
         self._mount = np.array([o.laser_x_m, o.laser_y_m, o.laser_yaw_rad])
         self._scans = 0
         self._pending: list[NDArray[np.float64]] = []
@@ -88,6 +94,9 @@ class ScanGapsDetector:
         self._first = None
         self._hits[:] = 0
         self._ysum[:] = 0.0
+        self._seen3[:] = False
+        self._seen3_cols[:] = 0
+        self._lat_hits[:] = 0
         self.reported = []
 
     @property
@@ -128,8 +137,10 @@ class ScanGapsDetector:
         dx, dy = pts[:, 0] - f[0], pts[:, 1] - f[1]
         return np.stack([c * dx + s * dy, -s * dx + c * dy], axis=1)
 
-    def update(self, scan: LaserScan, pose: NDArray[np.float64]) -> list[DetectedSlot]:
-        """Add one scan taken at base_link ``pose``; return slots reported for the first time."""
+    def update(self, scan: LaserScan, pose: NDArray[np.float64], report: bool = True
+               ) -> list[DetectedSlot]:
+        """Add one scan taken at base_link ``pose``; return slots reported for the first time
+        (``report`` False: only accumulate, e.g. while parking, when no search needs them)."""
         o = self.options
         p = np.asarray(pose, dtype=float)
         pts = self._points(scan, p)
@@ -150,10 +161,13 @@ class ScanGapsDetector:
         ix = np.floor((rp[:, 0] + o.behind_m) / o.cell_m).astype(np.int64)
         iy = np.floor((rp[:, 1] + o.max_lateral_m) / o.cell_m).astype(np.int64)
         ok = (ix >= 0) & (ix < self._nx) & (iy >= 0) & (iy < self._ny)
-        np.add.at(self._hits, (ix[ok], iy[ok]), 1)
-        np.add.at(self._ysum, (ix[ok], iy[ok]), rp[ok, 1].astype(np.float32))
+        ix, iy = ix[ok], iy[ok]
+        self._mark_seen(ix, iy)
+        np.add.at(self._hits, (ix, iy), 1)
+        np.add.at(self._ysum, (ix, iy), rp[ok, 1].astype(np.float32))
+        np.add.at(self._lat_hits, iy, 1)
         self._scans += 1
-        if self._scans % self.options.extract_every:
+        if not report or self._scans % self.options.extract_every:
             return []
         new = []
         for slot in self.estimate():
@@ -162,6 +176,21 @@ class ScanGapsDetector:
                 self.reported.append(slot)
                 new.append(slot)
         return new
+
+    def _mark_seen(self, ix: NDArray[np.int64], iy: NDArray[np.int64]) -> None:
+        """Update the kerb-search summaries for hits about to be added at (ix, iy)."""
+        fresh = self._hits[ix, iy] == 0
+        if not np.any(fresh):
+            return
+        fx, fy = ix[fresh], iy[fresh]
+        for dj in (-1, 0, 1):
+            j = fy + dj
+            ok = (j >= 1) & (j <= self._ny - 2)
+            lin = np.unique(fx[ok] * self._ny + j[ok])
+            cx, cy = lin // self._ny, lin % self._ny
+            new = ~self._seen3[cx, cy]
+            self._seen3[cx[new], cy[new]] = True
+            np.add.at(self._seen3_cols, cy[new], 1)
 
     def obstacle_points(self, slot: DetectedSlot, reach_m: float = 7.0,
                         min_hits: int = 2) -> NDArray[np.float64]:
@@ -183,11 +212,9 @@ class ScanGapsDetector:
         """The kerb: the deepest lateral line seen over at least ``kerb_min_length_m`` of
         the row (parked cars' fronts also make lines, nearer to the track)."""
         o = self.options
-        seen = self._hits > 0
-        # Length seen per lateral bin, counting a column if the bin or a neighbour was hit.
-        cols = seen[:, 1:-1] | seen[:, :-2] | seen[:, 2:]
-        length = np.zeros(self._ny)
-        length[1:-1] = cols.sum(axis=0) * o.cell_m
+        # Length seen per lateral bin, counting a column if the bin or a neighbour was hit
+        # (kept up to date by :meth:`_mark_seen`).
+        length = self._seen3_cols * o.cell_m
         y = (np.arange(self._ny) + 0.5) * o.cell_m - o.max_lateral_m
         inner = np.abs(y) < o.max_lateral_m - 0.5  # the window's edge cuts lines obliquely
         mask = ((y > o.min_kerb_distance_m) if side == "left"
@@ -198,19 +225,24 @@ class ScanGapsDetector:
         k = int(strong.max() if side == "left" else strong.min())
         # Refine to the densest bin of that line.
         lo, hi = max(k - 2, 0), min(k + 3, self._ny)
-        prof = self._hits[:, lo:hi].sum(axis=0)
+        prof = self._lat_hits[lo:hi]
         return lo + int(np.argmax(prof))
 
-    def estimate(self, stamp_ns: int = 0) -> list[DetectedSlot]:
-        """Every complete, acceptable slot seen so far, with its current best estimate."""
+    def estimate(self, stamp_ns: int = 0, min_length_m: float | None = None
+                 ) -> list[DetectedSlot]:
+        """Every complete, acceptable slot seen so far, with its current best estimate;
+        ``min_length_m`` (default: the options' acceptance length) lets a manoeuvre already
+        under way re-estimate a slot shorter than what the search reports."""
         out: list[DetectedSlot] = []
         if self._frame is None:
             return out
+        shortest = self.options.min_length_m if min_length_m is None else min_length_m
         for side in self.sides:
-            out.extend(self._side_slots(side, stamp_ns))
+            out.extend(self._side_slots(side, stamp_ns, shortest))
         return out
 
-    def _side_slots(self, side: Side, stamp_ns: int) -> list[DetectedSlot]:
+    def _side_slots(self, side: Side, stamp_ns: int, min_length_m: float
+                    ) -> list[DetectedSlot]:
         o = self.options
         k = self._kerb_index(side)
         if k is None:
@@ -233,10 +265,12 @@ class ScanGapsDetector:
             if (a * o.cell_m - o.behind_m) < -o.start_margin_m:
                 continue  # begins behind where the search started: not driven along
             length = (b - a) * o.cell_m
+            if length < min_length_m:
+                continue
             (d0, f0), (d1, f1) = (self._end_depth(front, a - 1, sgn, -1),
                                   self._end_depth(front, b, sgn, +1))
             depth = min(d0, d1)
-            if length < o.min_length_m or depth < o.min_depth_m:
+            if depth < o.min_depth_m:
                 continue
             slot = self._slot(side, sgn, k, a, b, depth, length, stamp_ns)
             slots.append(replace(slot, front_m=max(f0, f1, depth)))
@@ -248,12 +282,16 @@ class ScanGapsDetector:
         column ``i``: its far face if it touches the kerb (a separator), else its near face
         (a pillar); the reach is its far face either way."""
         o = self.options
-        cols = []
-        j = i
-        while 0 <= j < front.shape[0] and front[j].sum() > 0 and abs(j - i) < round(0.6 / o.cell_m):
-            cols.append(front[j])
-            j += step
-        occ = np.flatnonzero(np.sum(cols, axis=0) > 0)
+        # The obstacle's columns: from ``i`` outwards while hit, at most 0.6 m.
+        reach = round(0.6 / o.cell_m)
+        lo, hi = (i, min(i + reach, front.shape[0])) if step > 0 else (max(i - reach + 1, 0),
+                                                                        i + 1)
+        block = front[lo:hi]
+        hit: NDArray[np.bool_] = np.asarray(block.any(axis=1), dtype=bool)
+        if step < 0:
+            hit, block = hit[::-1], block[::-1]
+        n_cols = int(np.argmin(hit)) if not bool(hit.all()) else hit.size
+        occ = np.flatnonzero(block[:n_cols].any(axis=0))
         n = front.shape[1]
         # Distance of each front column index from the kerb face, in metres.
         dist = ((n - occ) if sgn > 0 else (occ + 1)) * o.cell_m + o.kerb_band_m
@@ -265,14 +303,12 @@ class ScanGapsDetector:
         o = self.options
         # Line fit of the kerb hits inside the run: lateral = c0 + c1 * x.
         band = max(1, round(o.kerb_band_m / o.cell_m))
-        xs, ys, ws = [], [], []
         sub = self._hits[a:b, max(k - band, 0):k + band + 1]
         ysub = self._ysum[a:b, max(k - band, 0):k + band + 1]
-        for (ii, jj) in np.argwhere(sub > 0):
-            xs.append((a + ii + 0.5) * o.cell_m - o.behind_m)
-            ys.append(float(ysub[ii, jj]) / float(sub[ii, jj]))
-            ws.append(float(sub[ii, jj]))
-        x, y, w = np.asarray(xs), np.asarray(ys), np.asarray(ws)
+        ii, jj = np.nonzero(sub)
+        x = (a + ii + 0.5) * o.cell_m - o.behind_m
+        w = sub[ii, jj].astype(np.float64)
+        y = ysub[ii, jj].astype(np.float64) / w
         if x.size >= 3 and np.ptp(x) > 0.2:
             c1, c0 = np.polyfit(x, y, 1, w=np.sqrt(w))
         else:

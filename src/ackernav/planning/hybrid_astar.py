@@ -9,6 +9,7 @@ Example::
 
 from __future__ import annotations
 
+import functools
 import math
 import time
 from dataclasses import dataclass, field
@@ -124,6 +125,16 @@ class _CostmapCache:
         self.thresh = thresh
 
 
+
+@functools.lru_cache(maxsize=8)
+def _footprint_offsets(half_length_cells: float, half_width_cells: float, bins: int, sub: int,
+                       yaw_margin_rad: float) -> tuple[NDArray[np.int16], NDArray[np.int64]]:
+    """:func:`footprint_offsets`, computed once per process per footprint (0.6 s each);
+    the planners share the arrays and never write them."""
+    offs, counts = footprint_offsets(half_length_cells, half_width_cells, bins, sub,
+                                     yaw_margin_rad)
+    return offs, counts
+
 class HybridAStar:
     """Nav2-style Hybrid-A*; ``plan(costmap, start, goal) -> Path`` of base_link poses."""
 
@@ -161,7 +172,7 @@ class HybridAStar:
         fp = self.footprint
         hl, hw = fp.length_m / 2.0 / res, fp.width_m / 2.0 / res
         self._hl, self._hw = hl, hw
-        self._offs_any, self._counts_any = footprint_offsets(
+        self._offs_any, self._counts_any = _footprint_offsets(
             hl, hw, bins * _ANY_FACTOR, _SUB, math.pi / (bins * _ANY_FACTOR))
         aware = o.heuristic_penalty_aware and self.reeds_shepp
         w_turn = o.non_straight_penalty if aware else 1.0

@@ -4,7 +4,9 @@ The map is made of keyframes (scan points placed with corrected poses); a keyfra
 when the robot is more than ``keyframe_distance_m`` (or ``keyframe_heading_rad``) from every
 keyframe it has, so a robot that comes back (a parking manoeuvre after the search drive)
 is matched against the map it built on its first pass, which keeps its pose consistent with
-what it saw there. Between matches the wheel odometry increment predicts the pose.
+what it saw there. Between matches the wheel odometry increment predicts the pose. The map
+grows incrementally: a new keyframe's points are splatted into a grid on a fixed lattice
+(grown in ``grow_m`` steps) and only the coarse cells they touch are pooled again.
 """
 
 from __future__ import annotations
@@ -18,6 +20,7 @@ from numpy.typing import NDArray
 from ackernav.config import opt
 from ackernav.geometry.se2 import compose, relative, transform_points, wrap_angle
 from ackernav.robot.interface import LaserScan
+from ackernav.slam import _kernels as kern
 from ackernav.slam.scan_matcher import LikelihoodGrid, ScanMatcher, ScanMatcherOptions
 
 __all__ = ["LaserOdometry", "LaserOdometryOptions"]
@@ -38,6 +41,7 @@ class LaserOdometryOptions:
     max_keyframes: int = opt(200, ge=1, le=10_000)
     min_response: float = opt(0.3, ge=0.0, le=1.0)
     match_every: int = opt(2, ge=1, le=100)
+    grow_m: float = opt(4.0, gt=0.0, le=100.0)
 
 
 class LaserOdometry:
@@ -107,4 +111,63 @@ class LaserOdometry:
         if len(self._keyframes) > o.max_keyframes:
             self._keyframes.pop(0)
             self._points.pop(0)
-        self._grid = self.matcher.build_grid(np.vstack(self._points))
+            self._grid = None  # forget the oldest points: rebuild from the rest
+            self._grid = self._splat(np.vstack(self._points))
+        else:
+            self._grid = self._splat(self._points[-1])
+
+    def _splat(self, pts: NDArray[np.float64]) -> LikelihoodGrid:
+        """The map grid with ``pts`` (world) added: the grid grows on its lattice to hold
+        them with the matcher's margin, and the coarse grid is re-pooled where they land."""
+        mo = self.matcher.options
+        res, sigma, block = mo.resolution_m, mo.smear_deviation_m, mo.coarse_block_cells
+        margin = 3.0 * sigma + mo.search_window_m + res
+        lo = pts.min(axis=0) - margin
+        hi = pts.max(axis=0) + margin
+        g = self._grid
+        if g is None:
+            pad = self.options.grow_m
+            ox, oy = float(lo[0] - pad), float(lo[1] - pad)
+            w = int(math.ceil((hi[0] - ox + pad) / res)) + 1
+            h = int(math.ceil((hi[1] - oy + pad) / res)) + 1
+            fine = np.zeros((h, w), dtype=np.float32)
+            coarse = np.zeros((h, w), dtype=np.float32)
+        else:
+            fine, coarse, ox, oy = g.fine, g.coarse, g.origin_x_m, g.origin_y_m
+            fine, coarse, ox, oy = self._grown(fine, coarse, ox, oy, lo, hi)
+        radius = max(1, int(math.ceil(3.0 * sigma / res)))
+        kern.splat_likelihood(fine, np.ascontiguousarray(pts), ox, oy, res, sigma, radius)
+        if block > 1:
+            h, w = fine.shape
+            c0 = max(int(math.floor((float(pts[:, 0].min()) - ox) / res)) - radius - block, 0)
+            c1 = min(int(math.floor((float(pts[:, 0].max()) - ox) / res)) + radius + 1, w - 1)
+            r0 = max(int(math.floor((float(pts[:, 1].min()) - oy) / res)) - radius - block, 0)
+            r1 = min(int(math.floor((float(pts[:, 1].max()) - oy) / res)) + radius + 1, h - 1)
+            pooled = kern.max_pool(np.ascontiguousarray(fine[r0:r1 + block, c0:c1 + block]),
+                                   block)
+            coarse[r0:r1 + 1, c0:c1 + 1] = pooled[:r1 - r0 + 1, :c1 - c0 + 1]
+        else:
+            coarse = fine
+        return LikelihoodGrid(fine, coarse, ox, oy, res, block)
+
+    def _grown(self, fine: NDArray[np.float32], coarse: NDArray[np.float32], ox: float,
+               oy: float, lo: NDArray[np.float64], hi: NDArray[np.float64]
+               ) -> tuple[NDArray[np.float32], NDArray[np.float32], float, float]:
+        """The grids enlarged (on the same lattice, by at least ``grow_m``) to cover
+        [lo, hi]; unchanged if they already do."""
+        res = self.matcher.options.resolution_m
+        h, w = fine.shape
+        steps = int(math.ceil(self.options.grow_m / res))
+        left = max(int(math.ceil((ox - lo[0]) / res)), 0)
+        down = max(int(math.ceil((oy - lo[1]) / res)), 0)
+        right = max(int(math.ceil((hi[0] - (ox + (w - 1) * res)) / res)), 0)
+        up = max(int(math.ceil((hi[1] - (oy + (h - 1) * res)) / res)), 0)
+        if not (left or down or right or up):
+            return fine, coarse, ox, oy
+        left, down, right, up = (steps + n if n else 0 for n in (left, down, right, up))
+        big_f = np.zeros((h + down + up, w + left + right), dtype=np.float32)
+        big_c = np.zeros_like(big_f)
+        big_f[down:down + h, left:left + w] = fine
+        big_c[down:down + h, left:left + w] = coarse
+        # New cells are 0 and the grids are >= 0, so pooled values at the old border hold.
+        return big_f, big_c, ox - left * res, oy - down * res

@@ -102,7 +102,10 @@ def downsample_points(points: FloatArray, spacing_m: float) -> FloatArray:
     if spacing_m <= 0.0 or points.shape[0] == 0:
         return points
     keys = np.floor(points / spacing_m).astype(np.int64)
-    _, first = np.unique(keys, axis=0, return_index=True)
+    # One int64 key per voxel (same voxels as unique rows of ``keys``, 1-D unique is faster).
+    k0 = keys[:, 0] - keys[:, 0].min()
+    k1 = keys[:, 1] - keys[:, 1].min()
+    _, first = np.unique(k0 * (int(k1.max()) + 1) + k1, return_index=True)
     return points[np.sort(first)]
 
 

@@ -137,6 +137,17 @@ class MPPIController:
         """The last rollouts (7, T, B): x, y, yaw, v, steer, cos, sin."""
         return self._traj
 
+    @property
+    def local_plan(self) -> Path | None:
+        """Read-only: the stretch of the active segment the rollouts are scored against
+        (this cycle's pruned plan, what ``/local_plan`` shows); None without a path."""
+        if self._cursor is None:
+            return None
+        seg, i = self._cursor.segment, self._cursor.index
+        poses = self._window(i, None)[0].copy()
+        n = len(poses)
+        return Path(poses, np.full(n, seg.direction, np.int8), seg.kappa[i:i + n].copy())
+
     # ------------------------------------------------------------------ one cycle
     def _window(self, index: int, costmap: Costmap2D | None
                 ) -> tuple[F, F, NDArray[np.bool_]]:

@@ -1,5 +1,6 @@
 """Bags without ROS: read rosbag2 / ROS 1 bags into records, record runs as rosbag2 MCAP."""
 
+from ackernav.interop.bag.drive import BagDrive, read_drive
 from ackernav.interop.bag.errors import (
     BagError,
     BagOpenError,
@@ -11,6 +12,7 @@ from ackernav.interop.bag.recorder import BagRecorder, bag_folder
 from ackernav.interop.bag.repair import repair_bag
 
 __all__ = [
+    "BagDrive",
     "BagError",
     "BagInfo",
     "BagOpenError",
@@ -21,5 +23,6 @@ __all__ = [
     "UnknownMessageTypeError",
     "bag_folder",
     "open_bag",
+    "read_drive",
     "repair_bag",
 ]
