@@ -183,3 +183,26 @@ def test_move_error_weights() -> None:
     assert float(move_error(np.array([0.1, 0.0, 0.0]), o)) == pytest.approx(1.0)
     assert float(move_error(np.array([0.0, 0.1, 0.0]), o)) == pytest.approx(4.0)
     assert float(move_error(np.array([0.0, 0.0, 2 * math.pi + 0.02]), o)) == pytest.approx(1.0)
+
+
+def _gears(moves: list[Move]) -> int:
+    return sum(1 for a, b in pairwise(moves) if a.direction != b.direction)
+
+
+def test_unpark_backwards_first_starts_with_a_reverse_arc_and_stays_inside() -> None:
+    region = _region(1.40, 0.99)
+    full = math.tan(PROFILE.effective_max_central_steer_rad) / PROFILE.wheelbase_m
+    moves = unpark_moves(region, FP, full, lane_y=1.8, first=-1)
+    assert moves is not None
+    assert moves[0].direction == -1
+    np.testing.assert_allclose(moves[0].poses[0], 0.0, atol=1e-12)
+    for m in moves:
+        assert bool(np.all(region.contains_footprint(FP, m.poses)))
+    for a, b in pairwise(moves):
+        np.testing.assert_allclose(a.poses[-1], b.poses[0], atol=1e-9)
+    # A 1.40 m slot within 8 gear changes parking (the approach drives forward first):
+    # at full lock one way or the other, with 3 cm margins on every wall.
+    counts = [_gears([Move(1, np.zeros((2, 3)), (0.0,)), *reverse_moves(mv)])
+              for first in (1, -1)
+              if (mv := unpark_moves(region, FP, full, lane_y=1.8, first=first)) is not None]
+    assert counts and min(counts) <= 8

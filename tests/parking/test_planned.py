@@ -15,7 +15,7 @@ from ackernav.parking.detection import DetectedSlot, Side
 from ackernav.parking.outcome import ContactRecord, ParkingOutcome, classify
 from ackernav.parking.planned import PlannedManoeuvre
 from ackernav.parking.scan_gaps import ScanGapsDetector
-from ackernav.robot.interface import Odometry, SteerCommand, Twist
+from ackernav.robot.interface import LaserScan, Odometry, SteerCommand, Twist
 from ackernav.robot.profile import load_profile
 from ackernav.sim import SimOptions, Simulator
 from ackernav.slam.laser_odometry import LaserOdometry
@@ -175,7 +175,7 @@ def test_gear_changes_count_direction_switches_not_moves() -> None:
     assert _gear_changes([], 1) == 0
 
 
-@pytest.mark.parametrize("length", [1.45, 1.5])
+@pytest.mark.parametrize("length", [1.4, 1.45, 1.5])
 def test_short_slot_plans_within_the_gear_budget(length: float) -> None:
     # More moves than gear changes: same-direction moves (stop and re-steer) are free.
     man = PlannedManoeuvre(PROFILE)
@@ -186,3 +186,76 @@ def test_short_slot_plans_within_the_gear_budget(length: float) -> None:
     from ackernav.parking.planned import _gear_changes
 
     assert _gear_changes(man.plan, 1) <= man.options.max_gear_changes
+
+
+def _scan_of(points_world: NDArray[np.float64], pose: NDArray[np.float64]) -> LaserScan:
+    """A 0.1 deg scan from base_link ``pose`` whose beams end at ``points_world``."""
+    m = PROFILE.laser_mount
+    laser = compose(pose, np.array([m.x_m, m.y_m, m.yaw_rad]))
+    c, s = math.cos(laser[2]), math.sin(laser[2])
+    d = points_world - laser[:2]
+    local = np.stack([c * d[:, 0] + s * d[:, 1], -s * d[:, 0] + c * d[:, 1]], axis=1)
+    n = 3600
+    inc = 2 * math.pi / n
+    ranges = np.full(n, np.inf, dtype=np.float32)
+    idx = np.round((np.arctan2(local[:, 1], local[:, 0]) + math.pi) / inc).astype(int) % n
+    ranges[idx] = np.hypot(local[:, 0], local[:, 1])
+    return LaserScan(0, -math.pi, math.pi - inc, inc, 0.0, 0.025, 0.05, 30.0, ranges)
+
+
+STILL = Odometry(0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+#: The given slot (placed from drifting odometry), and where the kerb really is: 12 cm
+#: inside the given slot's box.
+GIVEN = DetectedSlot(Pose2D(4.0, -2.0, 0.0), 2.1, 1.0, "right", 0, detector="given")
+KERB = np.stack([np.linspace(3.2, 4.8, 40), np.full(40, -2.5 + 0.12)], axis=1)
+BOX = np.stack([np.repeat(np.linspace(3.85, 4.15, 7), 7),
+                np.tile(np.linspace(-1.85, -2.15, 7), 7)], axis=1)  # in the slot's middle
+
+
+@pytest.mark.parametrize("refined", [False, True])
+def test_intrusion_ignores_the_kerb_of_a_misplaced_slot_but_not_an_obstacle(
+        refined: bool) -> None:
+    truth = DetectedSlot(Pose2D(4.0, -2.0 + 0.12, 0.0), 2.1, 1.0, "right", 0,
+                         detector="scan_gaps")
+    man = PlannedManoeuvre(PROFILE, estimator=(lambda s: truth) if refined else None)
+    man.start(GIVEN, np.zeros(3), 0.0)
+    assert man.status == "active"
+    # Unconfirmed, the check keeps clear of where the walls may be; refined, the kerb is
+    # where the slot says.
+    man.tick(0.0, np.zeros(3), STILL, [_scan_of(KERB, np.zeros(3))])
+    assert man.status == "active", man.reason
+    man.tick(0.05, np.zeros(3), STILL, [_scan_of(np.vstack([KERB, BOX]), np.zeros(3))])
+    assert man.status == "aborted"
+    assert man.reason == "an obstacle entered the slot"
+
+
+def test_confirmed_slot_with_the_kerb_inside_its_box_aborts() -> None:
+    # The old behaviour, kept for a slot the detector itself reported: its walls are where
+    # it says, so points 12 cm inside them are an obstacle.
+    slot = DetectedSlot(Pose2D(4.0, -2.0, 0.0), 2.1, 1.0, "right", 0, detector="scan_gaps")
+    man = PlannedManoeuvre(PROFILE)
+    man.start(slot, np.zeros(3), 0.0)
+    man.tick(0.0, np.zeros(3), STILL, [_scan_of(KERB, np.zeros(3))])
+    assert man.status == "aborted"
+
+
+def test_a_held_move_is_given_up_and_replanned_then_aborted() -> None:
+    # The robot never moves (a collision monitor holds it): after ``stall_s`` the move is
+    # given up and the manoeuvre re-plans from where the robot stands; after
+    # ``max_stalls`` it aborts, standing.
+    man = PlannedManoeuvre(PROFILE)
+    man.start(GIVEN, np.zeros(3), 0.0)
+    o = man.options
+    replans, t, moving = man.replans, 0.0, 0
+    while man.status == "active" and t < 200.0:
+        cmd = man.tick(t, np.zeros(3), STILL, ())
+        moving += abs(cmd.v_mps) > 0.0
+        t += 0.05
+    assert moving > 0
+    assert man.stalls >= 1
+    assert man.replans > replans
+    assert man.status in ("aborted", "done")
+    if man.status == "aborted":
+        assert man.stalls == o.max_stalls + 1
+        assert "held still" in man.reason
+    assert man.tick(t, np.zeros(3), STILL, ()) == SteerCommand(0.0, 0.0)

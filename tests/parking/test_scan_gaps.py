@@ -65,8 +65,9 @@ def _check_slot(drive: Drive, slot: DetectedSlot, name: str) -> None:
     t = drive.to_odom(true.pose.as_array())
     assert math.hypot(slot.pose.x - t[0], slot.pose.y - t[1]) < 0.03
     assert abs(math.remainder(slot.pose.yaw - t[2], 2 * math.pi)) < math.radians(1.0)
-    assert slot.length_m == pytest.approx(true.length_m, abs=0.08)
-    assert slot.depth_m == pytest.approx(true.depth_m, abs=0.05)
+    # Ends and depth from the faces' mean hit positions, not from whole cells.
+    assert slot.length_m == pytest.approx(true.length_m, abs=0.03)
+    assert slot.depth_m == pytest.approx(true.depth_m, abs=0.02)
     assert slot.side == "right"
     assert slot.detector == "scan_gaps"
 
@@ -159,3 +160,18 @@ def test_update_without_report_only_accumulates() -> None:
     assert quiet.reported == []
     np.testing.assert_array_equal(quiet._hits, loud._hits)
     assert quiet.estimate() == loud.estimate()
+
+
+def test_points_near_are_mean_hit_positions(free_drive: Drive) -> None:
+    det = free_drive.detector
+    # The kerb face of the first right slot, in the odometry frame.
+    true = next(s for s in free_drive.world.slots if s.name == "right_0")
+    kerb = free_drive.to_odom(true.pose.as_array() + np.array([0.0, -true.depth_m / 2, 0.0]))
+    pts = det.points_near(kerb[:2], 0.3)
+    assert len(pts) > 5
+    assert np.all(np.hypot(*(pts - kerb[:2]).T) < 0.3)
+    # Kerb-face hits lie on the face (no cell quantisation across it).
+    on_face = pts[np.abs(pts[:, 1] - kerb[1]) < 0.05]
+    assert len(on_face) > 5
+    assert float(np.median(np.abs(on_face[:, 1] - kerb[1]))) < 0.006
+    assert det.points_near(np.array([500.0, 500.0]), 1.0).shape == (0, 2)

@@ -20,7 +20,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ackernav.errors import ConfigError
-from ackernav.geometry.se2 import Pose2D, compose, inverse, relative
+from ackernav.geometry.se2 import Pose2D, compose, inverse, relative, transform_points
 from ackernav.io import write_json
 from ackernav.missions.metrics import path_length
 from ackernav.missions.stack import StackOptions, build_stack
@@ -167,7 +167,9 @@ def run_parking(req: ParkingRequest, out_dir: Path | None = None, *, gif: bool =
                     detector.update(scan, det_pose, report=False)
             cmd = manoeuvre.tick(t, det_pose, obs.odom, obs.scans)
             if planned:
-                cmd, stopped = _monitored(cmd, monitor, nav, pose_map, obs.scans, prof, stack)
+                memory = _parking_memory(detector, det_pose, obs.scans, stack.laser_mount)
+                cmd, stopped = _monitored(cmd, monitor, nav, pose_map, obs.scans, prof, stack,
+                                          points_base=memory)
                 monitor_stops += stopped
                 nav.sense(t, pose_map, obs.scans)
             if manoeuvre.status != "active" and abs(obs.odom.v_mps) < 1e-3:
@@ -258,16 +260,32 @@ def parking_monitor(prof: RobotProfile) -> CollisionMonitor:
 
 def _monitored(cmd: Twist | SteerCommand, monitor: CollisionMonitor, nav: Any,
                pose_map: NDArray[np.float64], scans: Any, prof: RobotProfile,
-               stack: Any) -> tuple[Twist | SteerCommand, int]:
-    """The manoeuvre's command through the tight parking monitor (scan + costmap memory)."""
+               stack: Any, points_base: NDArray[np.float64] | None = None
+               ) -> tuple[Twist | SteerCommand, int]:
+    """The manoeuvre's command through the tight parking monitor: against ``points_base``
+    (base_link) if given, else the scan plus the navigator's costmap memory."""
     twist = to_twist(cmd, prof.wheelbase_m)
     if twist.v_mps == 0.0:
         return cmd, 0
-    act = monitor.filter(twist, nav.obstacle_points_base(pose_map))
+    pts = nav.obstacle_points_base(pose_map) if points_base is None else points_base
+    act = monitor.filter(twist, pts)
     if act.action == "stop":
         steer = cmd.steer_rad if isinstance(cmd, SteerCommand) else 0.0
         return SteerCommand(0.0, steer), 1
     return cmd, 0
+
+
+def _parking_memory(detector: ScanGapsDetector, det_pose: NDArray[np.float64], scans: Any,
+                    mount: NDArray[np.float64], radius_m: float = 2.5) -> NDArray[np.float64]:
+    """The parking monitor's points in base_link: the newest scan plus the detector's fine
+    hit memory (behind the robot, where the laser cannot see), both in the manoeuvre's own
+    laser-odometry frame. The navigator's costmap memory lives in the map (or wheel
+    odometry) frame, whose drift and 5 cm cells put remembered walls centimetres off: next
+    to a plan with 3 cm margins they read as contacts and the monitor held the robot."""
+    mem = transform_points(inverse(det_pose), detector.points_near(det_pose[:2], radius_m))
+    if not scans:
+        return mem
+    return np.vstack([transform_points(mount, scans[-1].points()), mem])
 
 
 class _MotionGate:

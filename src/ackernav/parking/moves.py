@@ -151,15 +151,24 @@ def _out_of_slot(arc: NDArray[np.float64], region: Region,
 def unpark_moves(region: Region, footprint: Footprint, kappa: float,
                  max_moves: int = 12, step_m: float = 0.01, lane_max_y: float | None = None,
                  lane_y: float | None = None, lane_kappa: float = 0.4,
-                 max_heading_rad: float = 1.0) -> list[Move] | None:
+                 max_heading_rad: float = 1.0, first: int = 1) -> list[Move] | None:
     """Leave the slot from the target (the origin) into the aisle, heading along the row:
     alternate forward arcs steering to the aisle and reverse arcs steering to the kerb, each
     as long as its sweep stays in the region, until a forward arc gets the footprint out;
     then straighten with an opposite forward arc, and (given ``lane_y``) shift to that lane
-    with two gentle opposite arcs of curvature ``lane_kappa``. Returns the moves, or None."""
+    with two gentle opposite arcs of curvature ``lane_kappa``. ``first`` -1 begins with a
+    reverse arc (the slack behind the target: parking then ends forwards). Returns the
+    moves, or None."""
     k = abs(kappa)
     pose = np.zeros(3)
     moves: list[Move] = []
+    if first < 0:
+        back = arc_poses(pose, -1, -k, round(max_heading_rad / k / step_m), step_m)
+        jb = _prefix_end(back, region, footprint)
+        if jb < 2:
+            return None
+        moves.append(Move(-1, back[: jb + 1], (math.atan(-k),)))
+        pose = back[jb]
     for _ in range(max_moves):
         # Turn towards the aisle, but never further than ``max_heading_rad`` from the row
         # (beyond it the robot would leave facing across the aisle); at the cap go straight.

@@ -5,12 +5,17 @@
    arcs until the robot is out, exact sweep checks against the measured free region), then
    drive that path forwards in time: forward to the staging pose in the aisle, then the moves
    in reverse order. Short slots simply need more moves (at most ``max_gear_changes``).
-3. Track every move with :class:`tracker.SegmentTracker`; at every cusp stop, re-steer while
-   standing, re-estimate the slot from the scans gathered so far, and re-plan if the slot
-   or the robot moved off the plan.
+   Plans steer at ``steer_fraction`` of full lock (tracking headroom), at full lock only
+   where the gear budget needs it; leaving forwards first or backwards first, whichever fits.
+3. Track every move with :class:`tracker.SegmentTracker`. While approaching, re-estimate
+   the slot every ``refresh_period_s`` and re-plan on the fly; at every cusp stop, re-steer
+   while standing, re-estimate, and re-plan if the slot or the robot moved off the plan (in
+   the aisle: a fresh approach). A move the robot cannot drive (held ``stall_s`` by the
+   collision monitor) is given up and re-planned from where the robot stands.
 4. Finish with greedy two-move corrections (:func:`moves.best_move`) until the pose is well
    inside the ``correct`` bounds, or the gear budget is spent.
-5. Abort (stop, report) if anything appears inside the slot.
+5. Abort (stop, report) if anything appears inside the slot (a given slot the detector has
+   not confirmed yet is checked with a wider wall margin).
 All of it runs in the odometry frame, where the pose is smooth and locally exact.
 """
 
@@ -48,6 +53,8 @@ class PlannedOptions:
 
     wall_margin_m: float = opt(0.03, ge=0.0, le=0.5)
     steer_fraction: float = opt(0.92, gt=0.1, le=1.0)
+    tight_steer_fraction: float = opt(1.0, gt=0.1, le=1.0)
+    reserve_gear_changes: int = opt(1, ge=0, le=10)
     aisle_m: float = opt(2.5, gt=0.5, le=20.0)
     max_gear_changes: int = opt(8, ge=1, le=50)
     done_lateral_m: float = opt(0.03, gt=0.0, le=0.5)
@@ -61,6 +68,11 @@ class PlannedOptions:
     steer_settle_s: float = opt(1.2, ge=0.0, le=5.0)
     approach_speed_mps: float = opt(0.4, gt=0.0, le=1.5)
     intrusion_points: int = opt(4, ge=1, le=1000)
+    intrusion_margin_m: float = opt(0.1, ge=0.0, le=1.0)
+    unconfirmed_margin_m: float = opt(0.25, ge=0.0, le=1.0)
+    refresh_period_s: float = opt(0.5, gt=0.0, le=10.0)
+    stall_s: float = opt(3.0, gt=0.0, le=60.0)
+    max_stalls: int = opt(4, ge=0, le=100)
     tracker: TrackerOptions = opt(TrackerOptions())
     search: MoveSearchOptions = opt(MoveSearchOptions())
 
@@ -93,8 +105,15 @@ class PlannedManoeuvre:
         self._settle_until = -1.0
         self._phase = "idle"
         self._lane_y: float | None = None
-        self._kappa = self.options.steer_fraction * math.tan(
-            profile.effective_max_central_steer_rad) / profile.wheelbase_m
+        self._confirmed = False
+        self._approach_move: Move | None = None
+        self._approaching = False
+        self._next_refresh = 0.0
+        self._still_since: float | None = None
+        self.stalls = 0
+        self._reapproaches = 0
+        self._kappa_max = math.tan(profile.effective_max_central_steer_rad) / profile.wheelbase_m
+        self._kappa = self.options.steer_fraction * self._kappa_max
 
     # Manoeuvre protocol ---------------------------------------------------------------
     @property
@@ -117,7 +136,12 @@ class PlannedManoeuvre:
         self._status = "active"
         self._gears = 0
         self._last_dir = 1
+        self.stalls = 0
+        self._reapproaches = 0
         self._set_slot(slot)
+        # A slot found by the search is the detector's; a given one waits for confirmation.
+        self._confirmed = slot.detector not in ("", "given")
+        self._refresh_slot()
         self._phase = "approach"
         if not self._replan(np.asarray(pose, dtype=float), approach=True):
             self._abort(f"no manoeuvre fits slot of {slot.length_m:.2f} m x "
@@ -134,8 +158,18 @@ class PlannedManoeuvre:
             return SteerCommand(0.0, 0.0)
         if t_s < self._settle_until:
             return SteerCommand(0.0, self.tracker.initial_steer())
+        if not self.tracker.done and self._approaching and t_s >= self._next_refresh:
+            self._next_refresh = t_s + self.options.refresh_period_s
+            self._update_approach(pose)
         if not self.tracker.done:
-            return self.tracker.command(pose, odom.v_mps)
+            cmd = self.tracker.command(pose, odom.v_mps)
+            if not self._stalled(t_s, cmd, odom):
+                return cmd
+            self.stalls += 1
+            if self.stalls > self.options.max_stalls:
+                self._abort(f"held still {self.stalls} times (an obstacle blocks the path)")
+                return SteerCommand(0.0, 0.0)
+            self.tracker.stop()  # give the move up and re-plan from where the robot stands
         if abs(odom.v_mps) > 0.01:
             return SteerCommand(0.0, 0.0)  # wait for the stop before deciding
         return self._next(t_s, pose)
@@ -183,36 +217,92 @@ class PlannedManoeuvre:
 
     # Planning ------------------------------------------------------------------------
     def _replan(self, pose: NDArray[np.float64], approach: bool) -> bool:
-        assert self._region is not None
-        fp = self.profile.footprint
+        """Plan the parking moves again from ``pose``. ``approach``: drive (along the robot's
+        own lane) to the plan's staging pose first; otherwise resume at the planned move that
+        starts nearest the robot (none if it is further than ``resume_gap_m``)."""
         here = self.to_canonical(pose)
-        moves = None
         if approach:
             # Park from the robot's own lane, so the approach is straight along it.
             self._lane_y = float(here[1])
-        if self._lane_y is not None:
-            moves = unpark_moves(self._region, fp, self._kappa, lane_y=self._lane_y)
-        if moves is None:
-            moves = unpark_moves(self._region, fp, self._kappa)
-        if moves is None:
+        o = self.options
+        budget = o.max_gear_changes - self._gears
+        # Candidates: the tracker's steering headroom first, full lock after; leaving the
+        # slot forwards first or backwards first (parking then ends forwards). The first
+        # that keeps ``reserve_gear_changes`` for corrections wins, else the fewest gears.
+        options: list[tuple[int, list[Move], list[Move]]] = []
+        for fraction in dict.fromkeys((o.steer_fraction, o.tight_steer_fraction)):
+            for first in (1, -1):
+                park = self._park_moves(fraction * self._kappa_max, first)
+                if park is None:
+                    continue
+                if approach:
+                    queue = [self._approach(here, park[0].poses[0]), *park]
+                else:
+                    # The tracker absorbs the small remaining offset.
+                    gaps = [_pose_gap(here, m.poses[0]) for m in park]
+                    best = int(np.argmin(gaps))
+                    queue = park[best:] if gaps[best] <= o.resume_gap_m else []
+                options.append((_gear_changes(queue, self._last_dir), park, queue))
+        fits = [c for c in options if c[0] <= budget]
+        if not fits:
             return False
-        park = reverse_moves(moves)
-        budget = self.options.max_gear_changes - self._gears
-        # Approaching, the robot drives forward; otherwise it continues from its last move.
-        if _gear_changes(park, 1 if approach else self._last_dir) > budget:
-            return False
+        roomy = [c for c in fits if c[0] <= budget - o.reserve_gear_changes]
+        _, park, queue = roomy[0] if roomy else min(fits, key=lambda c: c[0])
         self.plan = park
+        self._queue = queue
         if approach:
-            self._queue = [self._approach(here, park[0].poses[0]), *park]
-        else:
-            # Resume at the planned move that starts nearest the robot; the tracker absorbs
-            # the small remaining offset.
-            best = min(range(len(park)), key=lambda i: _pose_gap(here, park[i].poses[0]))
-            if _pose_gap(here, park[best].poses[0]) > self.options.resume_gap_m:
-                self._queue = []
-            else:
-                self._queue = park[best:]
+            self._approach_move = queue[0]
         self.replans += 1
+        return True
+
+    def _park_moves(self, kappa: float, first: int) -> list[Move] | None:
+        """The parking path (staging pose to target) in the current region at curvature
+        ``kappa``, leaving the slot (backwards in time) first in direction ``first``."""
+        assert self._region is not None
+        fp = self.profile.footprint
+        moves = None
+        if self._lane_y is not None:
+            moves = unpark_moves(self._region, fp, kappa, lane_y=self._lane_y, first=first)
+        if moves is None:
+            moves = unpark_moves(self._region, fp, kappa, first=first)
+        return None if moves is None else reverse_moves(moves)
+
+    def _update_approach(self, pose: NDArray[np.float64]) -> None:
+        """While driving to the staging pose: take the newest slot estimate and, if it
+        moved, re-plan and continue on the new approach without stopping."""
+        if not self._refresh_slot():
+            return
+        saved = (self._queue, self.plan, self._lane_y, self._approach_move)
+        if self._replan(pose, approach=True) and self._queue[0].direction == \
+                self.tracker.direction:
+            move = self._queue.pop(0)
+            self.tracker.set_segment(self.from_canonical(move.poses), move.direction,
+                                     self.options.approach_speed_mps)
+            if self.debug:
+                print(f"  approach re-planned: {np.round(self.to_canonical(pose), 3)} -> "
+                      f"{np.round(move.poses[-1], 3)}")
+            return
+        # Keep driving the old approach; the stop at its end re-plans.
+        self._queue, self.plan, self._lane_y, self._approach_move = saved
+
+    def _in_aisle(self, here: NDArray[np.float64]) -> bool:
+        """True if the footprint at canonical ``here`` lies wholly in front of the row."""
+        assert self._region is not None
+        corners = self.profile.footprint.corners_at(here)
+        return bool(np.all(corners[..., 1] >= self._region.sy1))
+
+    def _stalled(self, t_s: float, cmd: SteerCommand, odom: Odometry) -> bool:
+        """True once the robot stood still ``stall_s`` while the move asked it to drive
+        (the collision monitor holds it)."""
+        if abs(cmd.v_mps) < 1e-6 or abs(odom.v_mps) > 0.01:
+            self._still_since = None
+            return False
+        if self._still_since is None:
+            self._still_since = t_s
+            return False
+        if t_s - self._still_since < self.options.stall_s:
+            return False
+        self._still_since = None
         return True
 
     def _approach(self, here: NDArray[np.float64], staging: NDArray[np.float64]) -> Move:
@@ -244,6 +334,11 @@ class PlannedManoeuvre:
             off = _pose_gap(here, self._queue[0].poses[0])
             if changed or off > o.replan_offset_m:
                 self._replan(pose, approach=False)
+        if not self._queue and self._in_aisle(here) and self._reapproaches < 3:
+            # Off the plan but still in the aisle: approach the staging pose afresh.
+            self._reapproaches += 1
+            self._replan(pose, approach=True)
+            self._phase = "moves"
         if not self._queue:
             self._phase = "correct"
             lon, lat, head = self.error(pose)
@@ -267,7 +362,10 @@ class PlannedManoeuvre:
                 return self._finish("gear budget spent")
             self._gears += 1
             self._last_dir = move.direction
-        self.tracker.set_segment(self.from_canonical(move.poses), move.direction)
+        self._approaching = move is self._approach_move
+        self.tracker.set_segment(self.from_canonical(move.poses), move.direction,
+                                 o.approach_speed_mps if self._approaching else None)
+        self._still_since = None
         self._settle_until = t_s + o.steer_settle_s
         return SteerCommand(0.0, self.tracker.initial_steer())
 
@@ -282,6 +380,7 @@ class PlannedManoeuvre:
         dyaw = abs(float(wrap_angle(new.pose.yaw - self.slot.pose.yaw)))
         if d > self.options.max_slot_jump_m:
             return False  # that is another slot (or a broken estimate): keep ours
+        self._confirmed = True
         if d > 0.005 or dyaw > math.radians(0.3) or abs(new.length_m - self.slot.length_m) > 0.01:
             self._set_slot(new)
             return True
@@ -295,7 +394,11 @@ class PlannedManoeuvre:
         pts = transform_points(compose(pose, np.array([m.x_m, m.y_m, m.yaw_rad])),
                                scan.points(6.0))
         rel = transform_points(inverse(self.slot.pose.as_array()), pts)
-        hl, hd = self.slot.length_m / 2 - 0.1, self.slot.depth_m / 2 - 0.1
+        # A slot the detector has not confirmed yet (given from a drifting pose) may sit a
+        # few centimetres off: keep the check clear of where its walls may really be.
+        o = self.options
+        margin = o.intrusion_margin_m if self._confirmed else o.unconfirmed_margin_m
+        hl, hd = self.slot.length_m / 2 - margin, self.slot.depth_m / 2 - margin
         inside = (np.abs(rel[:, 0]) < hl) & (np.abs(rel[:, 1]) < hd)
         if not np.any(inside):
             return False
@@ -303,7 +406,7 @@ class PlannedManoeuvre:
         fp = self.profile.footprint
         off_robot = ~((robot[:, 0] > -fp.rear_m - 0.1) & (robot[:, 0] < fp.front_m + 0.1)
                       & (np.abs(robot[:, 1]) < fp.width_m / 2 + 0.1))
-        return int(np.count_nonzero(off_robot)) >= self.options.intrusion_points
+        return int(np.count_nonzero(off_robot)) >= o.intrusion_points
 
     def _finish(self, reason: str) -> SteerCommand:
         self._status = "done"

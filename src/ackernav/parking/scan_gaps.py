@@ -31,7 +31,14 @@ from ackernav.geometry.se2 import Pose2D, compose, transform_points
 from ackernav.parking.detection import DetectedSlot, Side
 from ackernav.robot.interface import LaserScan
 
-__all__ = ["ScanGapsDetector", "ScanGapsOptions"]
+__all__ = ["MIN_PARKABLE_LENGTH_M", "ScanGapsDetector", "ScanGapsOptions"]
+
+#: The acceptance length: the shortest slot the planned manoeuvre parks the Hunter in,
+#: measured by ``ackernav experiments parking --sweep --trials 5`` (slots 1.0 m deep between
+#: parked cars, odometry): 5/5 correct within 8 gear changes at 1.45 m and every longer
+#: length (``min_slot_length_95_m``); 1.40 m 3/5 (7-8 gear changes, no spare for the
+#: corrections); 1.35 m needs 12 gear changes with the planner's 3 cm wall margins.
+MIN_PARKABLE_LENGTH_M = 1.45
 
 
 @dataclass(frozen=True)
@@ -39,7 +46,7 @@ class ScanGapsOptions:
     """Grid, thresholds and search ranges."""
 
     cell_m: float = opt(0.02, gt=0.0, le=0.2)
-    min_length_m: float = opt(1.50, gt=0.0, le=20.0)
+    min_length_m: float = opt(MIN_PARKABLE_LENGTH_M, gt=0.0, le=20.0)
     min_depth_m: float = opt(0.80, gt=0.0, le=10.0)
     max_depth_m: float = opt(1.60, gt=0.0, le=10.0)
     max_lateral_m: float = opt(4.0, gt=0.0, le=30.0)
@@ -58,6 +65,7 @@ class ScanGapsOptions:
     start_margin_m: float = opt(0.5, ge=0.0, le=10.0)
     kerb_min_length_m: float = opt(1.5, gt=0.0, le=100.0)
     frame_after_m: float = opt(1.5, ge=0.0, le=20.0)
+    max_face_shift_m: float = opt(0.05, ge=0.0, le=0.5)
 
 
 class ScanGapsDetector:
@@ -76,6 +84,7 @@ class ScanGapsDetector:
         self._frame: NDArray[np.float64] | None = None
         self._hits = np.zeros((self._nx, self._ny), dtype=np.uint16)
         self._ysum = np.zeros((self._nx, self._ny), dtype=np.float32)
+        self._xsum = np.zeros((self._nx, self._ny), dtype=np.float32)
         # Incremental summaries for the kerb search: per cell, "this lateral bin or a
         # neighbour was hit in this column"; per lateral bin, how many columns that holds
         # and how many hits it has.
@@ -94,6 +103,7 @@ class ScanGapsDetector:
         self._first = None
         self._hits[:] = 0
         self._ysum[:] = 0.0
+        self._xsum[:] = 0.0
         self._seen3[:] = False
         self._seen3_cols[:] = 0
         self._lat_hits[:] = 0
@@ -165,6 +175,7 @@ class ScanGapsDetector:
         self._mark_seen(ix, iy)
         np.add.at(self._hits, (ix, iy), 1)
         np.add.at(self._ysum, (ix, iy), rp[ok, 1].astype(np.float32))
+        np.add.at(self._xsum, (ix, iy), rp[ok, 0].astype(np.float32))
         np.add.at(self._lat_hits, iy, 1)
         self._scans += 1
         if not report or self._scans % self.options.extract_every:
@@ -194,18 +205,30 @@ class ScanGapsDetector:
 
     def obstacle_points(self, slot: DetectedSlot, reach_m: float = 7.0,
                         min_hits: int = 2) -> NDArray[np.float64]:
-        """Centres of the cells hit at least ``min_hits`` times within ``reach_m`` of the
-        slot centre (in the frame of the poses fed): what the laser saw around the slot."""
+        """What the laser saw within ``reach_m`` of the slot centre (see :meth:`points_near`)."""
+        return self.points_near(np.array([slot.pose.x, slot.pose.y]), reach_m, min_hits)
+
+    def points_near(self, xy: NDArray[np.float64], radius_m: float, min_hits: int = 2
+                    ) -> NDArray[np.float64]:
+        """Mean hit position of every cell hit at least ``min_hits`` times within
+        ``radius_m`` of ``xy`` (in the frame of the poses fed): a fine obstacle memory."""
         o = self.options
         if self._frame is None:
             return np.zeros((0, 2))
-        idx = np.argwhere(self._hits >= min_hits)
-        xy_row = np.stack([(idx[:, 0] + 0.5) * o.cell_m - o.behind_m,
-                           self._ysum[idx[:, 0], idx[:, 1]] / self._hits[idx[:, 0], idx[:, 1]]],
-                          axis=1)
-        pts = transform_points(self._frame, xy_row)
-        near = np.hypot(pts[:, 0] - slot.pose.x, pts[:, 1] - slot.pose.y) < reach_m
-        return pts[near]
+        c = self._to_row(np.asarray(xy, dtype=float).reshape(1, 2))[0]
+        ix0 = max(int((c[0] - radius_m + o.behind_m) / o.cell_m), 0)
+        ix1 = min(int((c[0] + radius_m + o.behind_m) / o.cell_m) + 1, self._nx)
+        iy0 = max(int((c[1] - radius_m + o.max_lateral_m) / o.cell_m), 0)
+        iy1 = min(int((c[1] + radius_m + o.max_lateral_m) / o.cell_m) + 1, self._ny)
+        if ix1 <= ix0 or iy1 <= iy0:
+            return np.zeros((0, 2))
+        hits = self._hits[ix0:ix1, iy0:iy1]
+        ii, jj = np.nonzero(hits >= min_hits)
+        n = hits[ii, jj].astype(np.float64)
+        xy_row = np.stack([self._xsum[ix0:ix1, iy0:iy1][ii, jj] / n,
+                           self._ysum[ix0:ix1, iy0:iy1][ii, jj] / n], axis=1)
+        near = np.hypot(xy_row[:, 0] - c[0], xy_row[:, 1] - c[1]) < radius_m
+        return transform_points(self._frame, xy_row[near])
 
     # Extraction --------------------------------------------------------------------------
     def _kerb_index(self, side: Side) -> int | None:
@@ -251,10 +274,11 @@ class ScanGapsDetector:
         band = max(1, round(o.kerb_band_m / o.cell_m))
         depth_cells = round(o.max_depth_m / o.cell_m)
         # Index ranges in front of the kerb (towards the track) and on the kerb itself.
+        j0 = max(k - depth_cells, 0) if sgn > 0 else k + band + 1  # first front index
         if sgn > 0:
-            front = self._hits[:, max(k - depth_cells, 0):max(k - band, 0)]
+            front = self._hits[:, j0:max(k - band, 0)]
         else:
-            front = self._hits[:, k + band + 1:k + depth_cells + 1]
+            front = self._hits[:, j0:k + depth_cells + 1]
         kerb = self._hits[:, max(k - band, 0):k + band + 1].sum(axis=1) > 0
         blocked = front.sum(axis=1) > 0
         seen = _bridge(kerb & ~blocked, o.bridge_cells) & ~blocked
@@ -265,22 +289,33 @@ class ScanGapsDetector:
             if (a * o.cell_m - o.behind_m) < -o.start_margin_m:
                 continue  # begins behind where the search started: not driven along
             length = (b - a) * o.cell_m
-            if length < min_length_m:
+            if length + 2 * o.max_face_shift_m < min_length_m:
                 continue
-            (d0, f0), (d1, f1) = (self._end_depth(front, a - 1, sgn, -1),
-                                  self._end_depth(front, b, sgn, +1))
+            (d0, f0, y0, x0), (d1, f1, y1, x1) = (self._end_depth(front, j0, a - 1, sgn, -1),
+                                                  self._end_depth(front, j0, b, sgn, +1))
+            # The ends to a fraction of a cell (range noise blocks a cell or two in front of
+            # each face), within ``max_face_shift_m`` of the cell edges.
+            xa, xb = a * o.cell_m - o.behind_m, b * o.cell_m - o.behind_m
+            if math.isfinite(x0):
+                xa -= min(max(xa - x0, 0.0), o.max_face_shift_m)
+            if math.isfinite(x1):
+                xb += min(max(x1 - xb, 0.0), o.max_face_shift_m)
+            length = xb - xa
             depth = min(d0, d1)
-            if depth < o.min_depth_m:
+            if length < min_length_m or depth < o.min_depth_m:
                 continue
-            slot = self._slot(side, sgn, k, a, b, depth, length, stamp_ns)
+            slot = self._slot(side, sgn, k, a, b, depth, length, stamp_ns,
+                              ((xa, y0), (xb, y1)))
             slots.append(replace(slot, front_m=max(f0, f1, depth)))
         return slots
 
-    def _end_depth(self, front: NDArray[np.uint16], i: int, sgn: int, step: int
-                   ) -> tuple[float, float]:
-        """(depth offered, reach towards the aisle) of the obstacle bounding a run at
-        column ``i``: its far face if it touches the kerb (a separator), else its near face
-        (a pillar); the reach is its far face either way."""
+    def _end_depth(self, front: NDArray[np.uint16], j0: int, i: int, sgn: int, step: int
+                   ) -> tuple[float, float, float, float]:
+        """(depth offered, reach towards the aisle, row-frame y of the face that sets the
+        depth, row-frame x of the face towards the run or NaN) of the obstacle bounding a
+        run at column ``i``: its far face if it touches the kerb (a separator), else its
+        near face (a pillar); the reach is its far face either way. ``front`` starts at
+        lateral index ``j0`` of the grid."""
         o = self.options
         # The obstacle's columns: from ``i`` outwards while hit, at most 0.6 m.
         reach = round(0.6 / o.cell_m)
@@ -291,15 +326,40 @@ class ScanGapsDetector:
         if step < 0:
             hit, block = hit[::-1], block[::-1]
         n_cols = int(np.argmin(hit)) if not bool(hit.all()) else hit.size
-        occ = np.flatnonzero(block[:n_cols].any(axis=0))
+        profile = block[:n_cols].sum(axis=0)
+        occ = np.flatnonzero(profile)
         n = front.shape[1]
         # Distance of each front column index from the kerb face, in metres.
         dist = ((n - occ) if sgn > 0 else (occ + 1)) * o.cell_m + o.kerb_band_m
         near, far = float(dist.min()), float(dist.max())
-        return (far if near <= o.touch_kerb_m else near), far
+        use_far = near <= o.touch_kerb_m
+        # The face to a fraction of a cell: the hit-weighted mean lateral position about
+        # the densest cell next to the extreme one (range noise scatters hits a few cm both
+        # ways of a face, so the extreme cell alone reads the face too deep).
+        towards_aisle = sgn < 0
+        e = int(occ.max() if use_far == towards_aisle else occ.min())
+        inward = -1 if e == int(occ.max()) else 1
+        window = [e + inward * d for d in range(3) if 0 <= e + inward * d < n]
+        peak = max(window, key=lambda j: int(profile[j]))
+        js = [j for j in (peak - 1, peak, peak + 1) if 0 <= j < n and profile[j] > 0]
+        cols = slice(lo, lo + n_cols) if step > 0 else slice(hi - n_cols, hi)
+        hits = self._hits[cols][:, [j0 + j for j in js]]
+        ysum = self._ysum[cols][:, [j0 + j for j in js]]
+        face_y = float(ysum.sum() / max(float(hits.sum()), 1.0))
+        # The face along the row: the mean hit position in the two columns next to the run
+        # (4 cm: a separator's other face, 5 cm behind, stays out), over the obstacle's side
+        # face (not its end face, seen from the aisle).
+        far_j = int(occ.max() if towards_aisle else occ.min())
+        rows = [j0 + int(j) for j in occ if abs(int(j) - far_j) >= 3]
+        m = min(2, n_cols)
+        near_cols = slice(lo, lo + m) if step > 0 else slice(hi - m, hi)
+        sh = self._hits[near_cols][:, rows]
+        face_x = (float(self._xsum[near_cols][:, rows].sum() / float(sh.sum()))
+                  if rows and sh.sum() > 0 else math.nan)
+        return (far if use_far else near), far, face_y, face_x
 
     def _slot(self, side: Side, sgn: int, k: int, a: int, b: int, depth: float, length: float,
-              stamp_ns: int) -> DetectedSlot:
+              stamp_ns: int, faces: tuple[tuple[float, float], ...] = ()) -> DetectedSlot:
         o = self.options
         # Line fit of the kerb hits inside the run: lateral = c0 + c1 * x.
         band = max(1, round(o.kerb_band_m / o.cell_m))
@@ -315,7 +375,15 @@ class ScanGapsDetector:
             c1, c0 = 0.0, float(np.average(y, weights=w)) if y.size else 0.0
         resid = float(np.sqrt(np.average((y - (c0 + c1 * x)) ** 2, weights=w))) if x.size else 0.0
         xc = ((a + b) / 2.0) * o.cell_m - o.behind_m
+        if faces:
+            xc = (faces[0][0] + faces[1][0]) / 2.0
         kerb_y = c0 + c1 * xc  # mean lateral position of the kerb-face hits
+        if faces:
+            # The depth from the faces' mean hit positions and the kerb line (cell counts
+            # read it up to a cell too deep), if it agrees with the cell count.
+            fine = min(abs(fy - (c0 + c1 * fx)) for fx, fy in faces)
+            if abs(fine - depth) <= 2 * o.cell_m + o.kerb_band_m:
+                depth = fine
         yc = kerb_y - sgn * depth / 2.0
         f = self._frame
         assert f is not None

@@ -63,10 +63,14 @@ class SegmentTracker:
         self._s = np.zeros(0)
         self.direction = 1
         self._index = 0
+        self._speed = self.options.speed_mps
         self.done = True
 
-    def set_segment(self, poses: NDArray[np.float64], direction: int) -> None:
-        """Start following ``poses`` (N, 3) driven in ``direction``."""
+    def set_segment(self, poses: NDArray[np.float64], direction: int,
+                    speed_mps: float | None = None) -> None:
+        """Start following ``poses`` (N, 3) driven in ``direction``, at most ``speed_mps``
+        (default: the options' speed)."""
+        self._speed = self.options.speed_mps if speed_mps is None else speed_mps
         self._poses = np.asarray(poses, dtype=float)
         self.direction = 1 if direction >= 0 else -1
         self._kappa = steer_curvature(self._poses, self.direction)
@@ -74,6 +78,10 @@ class SegmentTracker:
         self._s = np.concatenate([[0.0], np.cumsum(seg)])
         self._index = 0
         self.done = len(self._poses) < 2
+
+    def stop(self) -> None:
+        """Give the segment up where the robot stands (it counts as done)."""
+        self.done = True
 
     @property
     def length_m(self) -> float:
@@ -123,7 +131,7 @@ class SegmentTracker:
         if remaining <= o.stop_tolerance_m:
             self.done = True
             return SteerCommand(0.0, self._last_steer(i))
-        v = min(o.speed_mps, math.sqrt(2.0 * o.decel_mps2 * max(remaining, 0.0)))
+        v = min(self._speed, math.sqrt(2.0 * o.decel_mps2 * max(remaining, 0.0)))
         v = max(v, o.min_speed_mps)
         # Preview the curvature by the steering lag.
         ahead = s + max(abs(speed_mps), o.min_speed_mps) * o.preview_s
