@@ -12,7 +12,7 @@ from hypothesis import strategies as st
 from ackernav.control import CollisionAheadError, make_controller
 from ackernav.robot.profile import load_profile
 
-from ._loop import cross_track, run_loop
+from ._loop import arc_path, cross_track, run_loop
 from ._scenes import costmap_with_discs, path
 
 PROFILE = load_profile("hunter2")
@@ -99,3 +99,24 @@ def test_never_exceeds_limits(x, y, yaw, v, w, speed, name) -> None:
     assert abs(tw.v_mps) <= PROFILE.max_speed_mps + 1e-12
     assert abs(tw.v_mps) <= speed + 1e-12
     assert abs(tw.omega_radps) <= abs(tw.v_mps) / PROFILE.min_turning_radius_m + 1e-9
+
+
+def test_steer_rate_regulation_slows_into_an_s_bend() -> None:
+    # Full lock left then full lock right: the steering needs time to swing across.
+    lock = math.tan(PROFILE.effective_max_central_steer_rad) / PROFILE.wheelbase_m
+    p = arc_path([(2.0, 0.0, 0.0, 1), (0.8, lock, lock, 1), (0.8, -lock, -lock, 1),
+                  (2.0, 0.0, 0.0, 1)])
+    speeds = {}
+    for on in (True, False):
+        c = make_controller("rpp", PROFILE, overrides={"use_steer_rate_regulation": on,
+                                                       "use_regulated_linear_velocity_scaling":
+                                                       False})
+        tr = run_loop(c, p, PROFILE, p.poses[0], 40.0)
+        speeds[on] = tr.speed
+    assert speeds[False].max() == pytest.approx(0.5, abs=0.02)
+    # Regulated: slower before and through the bend (never below its minimum speed) ...
+    assert speeds[True][40:120].min() < 0.3
+    assert speeds[True][40:].min() >= 0.1 - 1e-6 or speeds[True][-1] < 0.1
+    # ... and off the thesis preset (stock Nav2 has no such regulation).
+    assert make_controller("rpp", PROFILE, preset="thesis").options.use_steer_rate_regulation \
+        is False

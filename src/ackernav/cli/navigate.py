@@ -38,6 +38,9 @@ def register(commands: Commands) -> None:
     p.add_argument("--pose-source", default="odometry",
                    help="ground_truth | odometry | amcl (default odometry)")
     p.add_argument("--noise", default="default", help="default | none | harsh")
+    p.add_argument("--stock-localization", action="store_true",
+                   help="drive on the pose source's pose as is (stock Nav2: no scan-to-map "
+                        "refinement, no smoothing of map -> odom)")
     p.add_argument("--no-perturb", action="store_true",
                    help="start exactly at the start pose (no +-0.2 m / 5 deg perturbation)")
     p.add_argument("--profile", default="hunter2", help="robot profile name or YAML")
@@ -101,6 +104,9 @@ def request_from_args(args: argparse.Namespace) -> Any:
                                "pose_source": args.pose_source, "noise": args.noise,
                                "perturb_start": not args.no_perturb,
                                "controller_overrides": tuple(sorted(params.items()))}
+    if args.stock_localization:
+        mapping["pose_smoother"] = {"enabled": False}
+        mapping["scan_refiner"] = {"enabled": False}
     if args.inflation_radius_m is not None:
         mapping["inflation_radius_m"] = args.inflation_radius_m
     options = from_mapping(StackOptions, mapping, source="navigate")

@@ -86,6 +86,7 @@ def run_navigation(req: NavigationRequest, out_dir: Path | None = None, *, gif: 
     xte: list[float] = []
     xte_true: list[float] = []
     loc_err: list[float] = []
+    nav_err: list[float] = []
     steer: list[float] = []
     est_poses: list[np.ndarray] = []
     planned_length = math.nan
@@ -97,6 +98,7 @@ def run_navigation(req: NavigationRequest, out_dir: Path | None = None, *, gif: 
         while t < deadline:
             pose, raw = stack.navigation_pose(obs, info, dt)
             loc_err.append(math.hypot(raw[0] - info.true_pose.x, raw[1] - info.true_pose.y))
+            nav_err.append(math.hypot(pose[0] - info.true_pose.x, pose[1] - info.true_pose.y))
             est_poses.append(pose)
             cmd = nav.tick(t, pose, v_meas, obs.scans)
             reached_now = sum(1 for e in nav.events if e.kind == "goal_reached")
@@ -157,6 +159,8 @@ def run_navigation(req: NavigationRequest, out_dir: Path | None = None, *, gif: 
         "controller": req.options.controller,
         "preset": req.options.preset,
         "pose_source": req.options.pose_source,
+        "pose_refinement": {"scan_match": stack.refiner is not None,
+                            "smoothed_map_to_odom": req.options.pose_smoother.enabled},
         "noise": req.options.noise,
         "outcome": outcome,
         "reached": reached,
@@ -175,6 +179,8 @@ def run_navigation(req: NavigationRequest, out_dir: Path | None = None, *, gif: 
                                    if xte_true else None),
         "localization_rms_m": float(np.sqrt(np.mean(np.square(loc_err)))) if loc_err else None,
         "localization_max_m": float(np.max(loc_err)) if loc_err else None,
+        "navigation_pose_rms_m": float(np.sqrt(np.mean(np.square(nav_err)))) if nav_err else None,
+        "navigation_pose_max_m": float(np.max(nav_err)) if nav_err else None,
         "steer_reversals": steer_reversals(np.asarray(steer)),
         "steer_reversals_per_10m": 10.0 * steer_reversals(np.asarray(steer)) / max(dist, 1e-9),
         # Static obstacles only: pedestrians are checked exactly by the simulator's contacts.

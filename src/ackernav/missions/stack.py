@@ -1,5 +1,10 @@
 """Assemble the navigation stack for one simulated robot: simulator, static map, global and
-local costmaps, planner, controller, navigator and pose source. Missions reuse it."""
+local costmaps, planner, controller, navigator and pose source. Missions reuse it.
+
+The navigator's pose (:meth:`NavStack.navigation_pose`): the pose source's
+(``make_pose_source``), refined by matching the scan to the static map
+(:mod:`ackernav.navigation.scan_refiner`), with ``map -> odom`` then smoothed
+(:mod:`ackernav.navigation.pose_smoother`); both off is stock Nav2 (the thesis baseline)."""
 
 from __future__ import annotations
 
@@ -13,7 +18,7 @@ from numpy.typing import NDArray
 
 from ackernav.config import opt
 from ackernav.errors import ConfigError
-from ackernav.geometry.se2 import Pose2D
+from ackernav.geometry.se2 import Pose2D, compose, inverse, transform_points
 from ackernav.maps.costmap import CostmapOptions, GlobalCostmap, LocalCostmap
 from ackernav.maps.footprint_cost import footprint_cost
 from ackernav.maps.grid import Costmap2D, OccupancyGrid
@@ -21,6 +26,7 @@ from ackernav.maps.raster import rasterize_world
 from ackernav.navigation.dynamic_obstacles import DynamicObstacleTracker
 from ackernav.navigation.navigator import Navigator, NavigatorOptions
 from ackernav.navigation.pose_smoother import MapOdomSmoother, PoseSmootherOptions
+from ackernav.navigation.scan_refiner import ScanPoseRefiner, ScanRefinerOptions
 from ackernav.robot.interface import Observation
 from ackernav.robot.profile import RobotProfile
 from ackernav.sim import SimInfo, SimOptions, Simulator
@@ -52,8 +58,11 @@ class StackOptions:
     navigator: NavigatorOptions = opt(NavigatorOptions())
     perturb_start: bool = opt(True)
     track_moving_obstacles: bool = opt(True)
-    # The navigator's pose uses a smoothed map -> odom (AMCL's steps spread over about a
-    # second); ``enabled: false`` is stock Nav2 (the controller sees every correction).
+    # The navigator's pose: the pose source's refined by matching each scan to the static
+    # map (AMCL's cloud mean is 0.05-0.5 m off, more than the margin in a 0.95 m door), then
+    # map -> odom smoothed (corrections spread over about a second). Both ``enabled: false``
+    # is stock Nav2: the controller sees the localiser's every correction.
+    scan_refiner: ScanRefinerOptions = opt(ScanRefinerOptions())
     pose_smoother: PoseSmootherOptions = opt(PoseSmootherOptions())
 
 
@@ -72,6 +81,8 @@ class NavStack:
     nominal_speed_mps: float
     extras: dict[str, Any] = field(default_factory=dict)
     smoother: MapOdomSmoother = field(default_factory=MapOdomSmoother)
+    refiner: ScanPoseRefiner | None = None
+    _refined_m2o: NDArray[np.float64] | None = None
 
     def estimate(self, obs: Observation, info: SimInfo) -> NDArray[np.float64]:
         """Pose estimate in the map frame from the configured pose source."""
@@ -82,12 +93,40 @@ class NavStack:
         """(smoothed pose for the navigator, raw estimate), both in the map frame, after a
         tick of ``dt_s`` seconds."""
         raw = self.estimate(obs, info)
-        return self.smoother.pose(self.map_to_odom, obs.odom.pose, dt_s), raw
+        return self.smoother.pose(self._refined_map_to_odom(obs, raw), obs.odom.pose, dt_s), raw
+
+    def _refined_map_to_odom(self, obs: Observation,
+                             raw: NDArray[np.float64]) -> NDArray[np.float64]:
+        m2o = self.map_to_odom
+        if self.refiner is None or not self.refiner.options.enabled:
+            return m2o
+        odom = obs.odom.pose
+        ro = self.refiner.options
+        last = self._refined_m2o
+        guess = raw if last is None else compose(last, odom)
+        apart = math.hypot(guess[0] - raw[0], guess[1] - raw[1])
+        if last is not None and (apart > 3.0 * ro.max_divergence_m or (
+                apart > ro.max_divergence_m and self.refiner.missed > ro.max_missed_matches)):
+            last, guess = None, raw  # tracking lost: start again from the localiser
+        ref = None
+        if obs.scans:
+            pts = transform_points(self.laser_mount, obs.scans[-1].points())
+            ref = self.refiner.refine(guess, guess, pts)
+        if ref is not None:
+            self._refined_m2o = compose(ref, inverse(odom))
+        else:  # odometry carries the last good match
+            self._refined_m2o = last
+        return m2o if self._refined_m2o is None else self._refined_m2o
 
     @property
     def map_to_odom(self) -> NDArray[np.float64]:
         """The current map -> odom transform of the pose source."""
         return np.asarray(self.pose_source.map_to_odom, dtype=float)
+
+    @property
+    def navigation_map_to_odom(self) -> NDArray[np.float64]:
+        """The map -> odom the navigator's pose used last (refined and smoothed)."""
+        return self.smoother.map_to_odom
 
 
 class _PoseSourceAdapter:
@@ -219,13 +258,22 @@ def build_stack(world: World, profile: RobotProfile, options: StackOptions, seed
     # with the by-hand covariance; the ground truth ignores it.
     source.reset_at(nominal if o.pose_source == "amcl" else sim.odom_origin, obs, info)
     stack = NavStack(world, profile, sim, grid, parts.navigator, o, source, parts.laser_mount,
-                     parts.nominal_speed_mps, smoother=MapOdomSmoother(o.pose_smoother))
+                     parts.nominal_speed_mps, smoother=MapOdomSmoother(o.pose_smoother),
+                     refiner=(ScanPoseRefiner(grid, o.scan_refiner) if o.scan_refiner.enabled
+                              and o.pose_source != "ground_truth" else None))
     return stack, obs, info
 
 
 def stack_options(**kw: Any) -> StackOptions:
     """StackOptions from keyword arguments with mapping-valued overrides."""
+    from ackernav.config import from_mapping
+
     for key in ("planner_overrides", "controller_overrides", "amcl_overrides"):
         if key in kw and not isinstance(kw[key], tuple):
             kw[key] = _pairs(kw[key])
+    nested = {"navigator": NavigatorOptions, "pose_smoother": PoseSmootherOptions,
+              "scan_refiner": ScanRefinerOptions}
+    for key, cls in nested.items():
+        if isinstance(kw.get(key), Mapping):
+            kw[key] = from_mapping(cls, kw[key], source="stack_options", section=key)
     return StackOptions(**kw)
