@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import uuid
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -10,14 +11,15 @@ import numpy as np
 import pytest
 
 from ackernav.errors import ConfigError
-from ackernav.geometry.se2 import Pose2D
+from ackernav.geometry.se2 import Pose2D, compose
 from ackernav.interop.can.protocol import MotionCommand
 from ackernav.interop.can.sim_plant import LockstepChassis, SimulatorPlant
 from ackernav.maps.mapfile import save_map
 from ackernav.maps.raster import rasterize_world
-from ackernav.missions.live import NoScansError, drive, load_static_map
-from ackernav.missions.stack import StackOptions, build_stack
+from ackernav.missions.live import NoScansError, drive, load_static_map, record_tick
+from ackernav.missions.stack import StackOptions, build_navigation, build_stack
 from ackernav.robot import load_profile
+from ackernav.robot.interface import Twist
 from ackernav.sim import SimOptions, Simulator
 from ackernav.sim.simulator import SimRobot
 from ackernav.world import load_world
@@ -67,6 +69,77 @@ def test_build_stack_unchanged_by_the_factory() -> None:
     assert np.allclose(stack.map_to_odom, world.start_pose.as_array())
     assert stack.estimate(obs, info) == pytest.approx(world.start_pose.as_array())
     assert stack.nominal_speed_mps == pytest.approx(0.5)
+
+
+class _TfSink:
+    """A RunSink stand-in keeping the /tf transforms; every other topic is dropped."""
+
+    def __init__(self) -> None:
+        self.tf_calls: list[tuple[int, np.ndarray]] = []
+
+    def tf(self, stamp_ns: int, map_to_odom: np.ndarray, odom_pose: np.ndarray) -> None:
+        self.tf_calls.append((stamp_ns, np.array(map_to_odom, dtype=float)))
+
+    def __getattr__(self, name: str) -> Any:
+        return lambda *args, **kw: None
+
+
+def test_drive_on_amcl_uses_the_simulators_navigation_pose() -> None:
+    # Parity: the robot's mission drives on AMCL refined against the map and smoothed,
+    # exactly what NavStack.navigation_pose gives the simulator's mission on the same ticks.
+    world = load_world("public_parking")
+    profile = load_profile("hunter2")
+    opts = StackOptions(pose_source="amcl")
+    stack, obs0, _ = build_stack(world, profile, opts, seed=1)
+    robot = SimRobot(stack.sim)
+    ticks: list[tuple[Any, np.ndarray, np.ndarray]] = []
+    sink = _TfSink()
+    s = drive(robot, world, Pose2D(9.0, 4.3, 0.0), opts, initial_pose=world.start_pose,
+              seed=1, initial_observation=obs0, sink=sink, max_time_s=30.0,
+              on_tick=lambda t, o, p, c: ticks.append((o, p.copy(),
+                                                       robot.sim.true_pose.as_array())))
+    assert s["reached"] and s["pose_refinement"] == {"scan_match": True,
+                                                     "smoothed_map_to_odom": True}
+    assert len(ticks) > 100
+    nav, raw = [], []
+    for o, _, _ in ticks:   # the simulator's pipeline on the robot's observations
+        pose, est = stack.navigation_pose(o, None, 0.05)  # type: ignore[arg-type]
+        nav.append(pose)
+        raw.append(est)
+    assert np.array_equal(np.array(nav), np.array([p for _, p, _ in ticks]))
+    truth = np.array([tr for _, _, tr in ticks])
+    nav_rms = float(np.sqrt(np.mean(np.sum((np.array(nav)[:, :2] - truth[:, :2]) ** 2, 1))))
+    amcl_rms = float(np.sqrt(np.mean(np.sum((np.array(raw)[:, :2] - truth[:, :2]) ** 2, 1))))
+    assert nav_rms < 0.03 and nav_rms < amcl_rms
+    # /tf carries the map -> odom the navigator drove on: with odometry it gives its pose.
+    assert len(sink.tf_calls) >= len(ticks)
+    for (o, p, _), (_, m2o) in zip(ticks, sink.tf_calls, strict=False):
+        assert np.allclose(compose(m2o, o.odom.pose), p, atol=1e-9)
+    assert not np.allclose(sink.tf_calls[-1][1], stack.map_to_odom, atol=1e-3)
+
+
+def test_tf_is_the_map_to_odom_the_navigator_drove_on() -> None:
+    # drive records nav_pose's transform; the parking mission (nav_pose None, as
+    # run_parking) drives on the pose source's pose and records the source's transform.
+    world = load_world("public_parking")
+    profile = load_profile("hunter2")
+    robot = _robot(world)
+    opts = StackOptions(pose_source="amcl", noise="none")
+    parts = build_navigation(rasterize_world(world, 0.05), profile, opts, 0, world.start_pose)
+    obs = robot.step(Twist(0.0, 0.0), 0.0)
+    parts.pose_source.reset_at(world.start_pose, obs)
+    for _ in range(10):
+        obs = robot.step(Twist(0.4, 0.0), 0.05)
+        raw = parts.pose_source.update(obs, None)
+        assert parts.nav_pose is not None
+        pose = parts.nav_pose.update(raw, parts.pose_source.map_to_odom, obs, 0.05)
+    for nav_pose, want in ((parts.nav_pose, parts.nav_pose.map_to_odom),
+                           (None, parts.pose_source.map_to_odom)):
+        sink = _TfSink()
+        record_tick(sink, obs, pose, Twist(0.4, 0.0), replace(parts, nav_pose=nav_pose),
+                    profile)
+        assert np.array_equal(sink.tf_calls[0][1], want)
+    assert np.allclose(compose(parts.nav_pose.map_to_odom, obs.odom.pose), pose, atol=1e-9)
 
 
 @pytest.mark.parametrize(("kw", "message"), [

@@ -35,3 +35,21 @@ def test_stock_localisation_switches() -> None:
     assert stack.refiner is None and not stack.smoother.options.enabled
     pose, raw = stack.navigation_pose(obs, info, 0.05)
     assert np.allclose(pose, raw)           # stock: the controller sees AMCL's pose as is
+
+
+def test_navigation_pose_is_deterministic_and_better_than_amcl() -> None:
+    # The same trial twice gives the same figures (determinism), and the refined, smoothed
+    # pose the navigator drives on is closer to the truth than AMCL's own estimate.
+    from ackernav.geometry.se2 import Pose2D
+    from ackernav.missions.goto import NavigationRequest, run_navigation
+    from ackernav.missions.stack import StackOptions
+
+    req = NavigationRequest(load_world("public_parking"), load_profile("hunter2"),
+                            StackOptions(pose_source="amcl"), seed=1,
+                            goal=Pose2D(9.0, 4.3, 0.0))
+    a, b = run_navigation(req), run_navigation(req)
+    for key in ("sim_time_s", "navigation_pose_rms_m", "localization_rms_m", "path_length_m"):
+        assert a[key] == b[key], key
+    assert a["navigation_pose_rms_m"] < 0.03
+    assert a["navigation_pose_rms_m"] < a["localization_rms_m"]
+    assert a["path_length_m"] == pytest.approx(4.7, abs=0.2)

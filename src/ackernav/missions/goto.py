@@ -234,7 +234,7 @@ def _record(sink: Any, obs: Any, info: Any, pose: np.ndarray, cmd: Twist | Steer
     for scan in obs.scans:
         sink.scan(scan.stamp_ns, scan)
     sink.odom(ns, obs.odom)
-    sink.tf(ns, stack.map_to_odom, obs.odom.pose)
+    sink.tf(ns, stack.navigation_map_to_odom, obs.odom.pose)  # what the navigator drove on
     if isinstance(cmd, Twist):
         sink.cmd_vel(ns, cmd.v_mps, cmd.omega_radps)
     else:

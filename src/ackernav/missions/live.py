@@ -1,9 +1,10 @@
 """Drive to a goal on any ``Robot`` (the simulator, the Hunter over CAN, a ROS 2 robot).
 
-The same navigator, costmaps, planner, controller and pose source as :func:`build_stack`
-(through :func:`build_navigation`), ticked at the controller rate with ``robot.step``. No
-ground truth: the outcome is the navigator's status. The map is a scene (rasterised) or a
-Nav2 map file; scans come from the robot's observations.
+The same navigator, costmaps, planner, controller, pose source and navigation pose (scan
+refinement, smoothed ``map -> odom``) as :func:`build_stack` (through
+:func:`build_navigation`), ticked at the controller rate with ``robot.step``. No ground
+truth: the outcome is the navigator's status. The map is a scene (rasterised) or a Nav2 map
+file; scans come from the robot's observations.
 """
 
 from __future__ import annotations
@@ -60,13 +61,16 @@ def _check_goal(grid: OccupancyGrid, goal: Pose2D, what: str) -> None:
 
 def record_tick(sink: Any, obs: Observation, pose: NDArray[np.float64],
                 cmd: Twist | SteerCommand, parts: NavParts, profile: Any) -> None:
-    """One tick to a RunSink: scans, odom, tf, cmd_vel, footprint, map, costmaps, plan."""
+    """One tick to a RunSink: scans, odom, tf, cmd_vel, footprint, map, costmaps, plan. The
+    ``map -> odom`` on /tf is the one the navigator drove on: ``parts.nav_pose``'s, or the
+    pose source's where ``nav_pose`` is None."""
     ns = obs.stamp_ns
     nav = parts.navigator
     for scan in obs.scans:
         sink.scan(scan.stamp_ns, scan)
     sink.odom(ns, obs.odom)
-    sink.tf(ns, np.asarray(parts.pose_source.map_to_odom, dtype=float), obs.odom.pose)
+    m2o = parts.pose_source.map_to_odom if parts.nav_pose is None else parts.nav_pose.map_to_odom
+    sink.tf(ns, np.asarray(m2o, dtype=float), obs.odom.pose)
     if isinstance(cmd, Twist):
         sink.cmd_vel(ns, cmd.v_mps, cmd.omega_radps)
     else:
@@ -100,7 +104,7 @@ def drive(robot: Robot, world_or_map: World | OccupancyGrid | str | Path, goal: 
         _check_goal(grid, where, what)
     profile = robot.profile
     parts = build_navigation(grid, profile, options, seed, initial_pose)
-    nav, source = parts.navigator, parts.pose_source
+    nav, source, nav_pose = parts.navigator, parts.pose_source, parts.nav_pose
     dt = 1.0 / options.navigator.controller_frequency
     t_wall = time.perf_counter()
     t = 0.0
@@ -115,9 +119,11 @@ def drive(robot: Robot, world_or_map: World | OccupancyGrid | str | Path, goal: 
             sink.static_tf(profile)
         nav.start(goal, tuple(waypoints), t_s=0.0)
         v_meas = (0.0, 0.0)
-        pose = np.asarray(source.update(obs, None), dtype=float)
+        pose = initial_pose.as_array()
         while ticks * dt < max_time_s - 1e-9:
-            pose = np.asarray(source.update(obs, None), dtype=float)
+            # The navigator's pose as in the simulator (NavStack.navigation_pose).
+            raw = np.asarray(source.update(obs, None), dtype=float)
+            pose = raw if nav_pose is None else nav_pose.update(raw, source.map_to_odom, obs, dt)
             if obs.scans:
                 last_scan_t = t
             elif t - last_scan_t > scan_timeout_s:
@@ -158,6 +164,8 @@ def drive(robot: Robot, world_or_map: World | OccupancyGrid | str | Path, goal: 
         "controller": options.controller,
         "preset": options.preset,
         "pose_source": options.pose_source,
+        "pose_refinement": {"scan_match": nav_pose is not None and nav_pose.refiner is not None,
+                            "smoothed_map_to_odom": options.pose_smoother.enabled},
         "outcome": outcome,
         "reached": nav.status == "succeeded",
         "failure_reason": reason,

@@ -2,9 +2,9 @@
 local costmaps, planner, controller, navigator and pose source. Missions reuse it.
 
 The navigator's pose (:meth:`NavStack.navigation_pose`): the pose source's
-(``make_pose_source``), refined by matching the scan to the static map
-(:mod:`ackernav.navigation.scan_refiner`), with ``map -> odom`` then smoothed
-(:mod:`ackernav.navigation.pose_smoother`); both off is stock Nav2 (the thesis baseline)."""
+(``make_pose_source``) through :class:`ackernav.navigation.navigation_pose.NavigationPose`
+(scan-to-map refinement, smoothed ``map -> odom``), the same object a robot's mission drives
+on (``NavParts.nav_pose``); both off is stock Nav2 (the thesis baseline)."""
 
 from __future__ import annotations
 
@@ -18,12 +18,13 @@ from numpy.typing import NDArray
 
 from ackernav.config import opt
 from ackernav.errors import ConfigError
-from ackernav.geometry.se2 import Pose2D, compose, inverse, transform_points
+from ackernav.geometry.se2 import Pose2D
 from ackernav.maps.costmap import CostmapOptions, GlobalCostmap, LocalCostmap
 from ackernav.maps.footprint_cost import footprint_cost
 from ackernav.maps.grid import Costmap2D, OccupancyGrid
 from ackernav.maps.raster import rasterize_world
 from ackernav.navigation.dynamic_obstacles import DynamicObstacleTracker
+from ackernav.navigation.navigation_pose import NavigationPose
 from ackernav.navigation.navigator import Navigator, NavigatorOptions
 from ackernav.navigation.pose_smoother import MapOdomSmoother, PoseSmootherOptions
 from ackernav.navigation.scan_refiner import ScanPoseRefiner, ScanRefinerOptions
@@ -79,10 +80,8 @@ class NavStack:
     pose_source: Any
     laser_mount: NDArray[np.float64]
     nominal_speed_mps: float
+    nav_pose: NavigationPose
     extras: dict[str, Any] = field(default_factory=dict)
-    smoother: MapOdomSmoother = field(default_factory=MapOdomSmoother)
-    refiner: ScanPoseRefiner | None = None
-    _refined_m2o: NDArray[np.float64] | None = None
 
     def estimate(self, obs: Observation, info: SimInfo) -> NDArray[np.float64]:
         """Pose estimate in the map frame from the configured pose source."""
@@ -93,30 +92,17 @@ class NavStack:
         """(smoothed pose for the navigator, raw estimate), both in the map frame, after a
         tick of ``dt_s`` seconds."""
         raw = self.estimate(obs, info)
-        return self.smoother.pose(self._refined_map_to_odom(obs, raw), obs.odom.pose, dt_s), raw
+        return self.nav_pose.update(raw, self.map_to_odom, obs, dt_s), raw
 
-    def _refined_map_to_odom(self, obs: Observation,
-                             raw: NDArray[np.float64]) -> NDArray[np.float64]:
-        m2o = self.map_to_odom
-        if self.refiner is None or not self.refiner.options.enabled:
-            return m2o
-        odom = obs.odom.pose
-        ro = self.refiner.options
-        last = self._refined_m2o
-        guess = raw if last is None else compose(last, odom)
-        apart = math.hypot(guess[0] - raw[0], guess[1] - raw[1])
-        if last is not None and (apart > 3.0 * ro.max_divergence_m or (
-                apart > ro.max_divergence_m and self.refiner.missed > ro.max_missed_matches)):
-            last, guess = None, raw  # tracking lost: start again from the localiser
-        ref = None
-        if obs.scans:
-            pts = transform_points(self.laser_mount, obs.scans[-1].points())
-            ref = self.refiner.refine(guess, guess, pts)
-        if ref is not None:
-            self._refined_m2o = compose(ref, inverse(odom))
-        else:  # odometry carries the last good match
-            self._refined_m2o = last
-        return m2o if self._refined_m2o is None else self._refined_m2o
+    @property
+    def refiner(self) -> ScanPoseRefiner | None:
+        """The scan-to-map refiner of the navigator's pose (None: off)."""
+        return self.nav_pose.refiner
+
+    @property
+    def smoother(self) -> MapOdomSmoother:
+        """The ``map -> odom`` smoother of the navigator's pose."""
+        return self.nav_pose.smoother
 
     @property
     def map_to_odom(self) -> NDArray[np.float64]:
@@ -126,7 +112,7 @@ class NavStack:
     @property
     def navigation_map_to_odom(self) -> NDArray[np.float64]:
         """The map -> odom the navigator's pose used last (refined and smoothed)."""
-        return self.smoother.map_to_odom
+        return self.nav_pose.map_to_odom
 
 
 class _PoseSourceAdapter:
@@ -183,13 +169,15 @@ def _pairs(mapping: Mapping[str, Any] | None) -> tuple[tuple[str, Any], ...]:
 @dataclass
 class NavParts:
     """The navigation pieces of a stack, robot-agnostic: map, navigator, (unreset) pose
-    source, laser mount and the controller's nominal speed."""
+    source, laser mount, the controller's nominal speed and the navigator's pose pipeline
+    (``nav_pose``: None where the navigator drives on the pose source's pose as is)."""
 
     static_map: OccupancyGrid
     navigator: Navigator
     pose_source: Any
     laser_mount: NDArray[np.float64]
     nominal_speed_mps: float
+    nav_pose: NavigationPose | None = None
 
 
 def build_navigation(grid: OccupancyGrid, profile: RobotProfile, options: StackOptions,
@@ -241,7 +229,10 @@ def build_navigation(grid: OccupancyGrid, profile: RobotProfile, options: StackO
                                 dict(o.amcl_overrides))
     speed = float(getattr(getattr(controller, "options", None), "desired_linear_vel",
                           getattr(getattr(controller, "options", None), "vx_max", 0.5)))
-    return NavParts(grid, navigator, source, mount, speed)
+    refiner = (ScanPoseRefiner(grid, o.scan_refiner) if o.scan_refiner.enabled
+               and o.pose_source != "ground_truth" else None)
+    nav_pose = NavigationPose(refiner, MapOdomSmoother(o.pose_smoother), mount)
+    return NavParts(grid, navigator, source, mount, speed, nav_pose)
 
 
 def build_stack(world: World, profile: RobotProfile, options: StackOptions, seed: int,
@@ -257,10 +248,11 @@ def build_stack(world: World, profile: RobotProfile, options: StackOptions, seed
     # Odometry starts from the exactly known (perturbed) start; AMCL from the nominal one
     # with the by-hand covariance; the ground truth ignores it.
     source.reset_at(nominal if o.pose_source == "amcl" else sim.odom_origin, obs, info)
+    nav_pose = parts.nav_pose
+    if nav_pose is None:  # pragma: no cover - build_navigation always builds one
+        raise ConfigError("build_navigation: no navigation pose pipeline")
     stack = NavStack(world, profile, sim, grid, parts.navigator, o, source, parts.laser_mount,
-                     parts.nominal_speed_mps, smoother=MapOdomSmoother(o.pose_smoother),
-                     refiner=(ScanPoseRefiner(grid, o.scan_refiner) if o.scan_refiner.enabled
-                              and o.pose_source != "ground_truth" else None))
+                     parts.nominal_speed_mps, nav_pose)
     return stack, obs, info
 
 

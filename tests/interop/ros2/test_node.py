@@ -195,10 +195,14 @@ def test_a_goal_gives_a_plan_and_cmd_vel(rclpy: fake_rclpy.FakeRclpy,
     assert len(cmds) > 100 and max(c.v_mps for c in cmds) == pytest.approx(0.3, abs=1e-6)
     assert all(abs(c.omega_radps) <= abs(c.v_mps) / profile.min_turning_radius_m + 1e-9
                for c in cmds)
-    # /amcl_pose follows the robot; the simulator's truth ends at the goal.
+    # /amcl_pose is the pose the navigator drove on (map -> odom of the scan-refined,
+    # smoothed pose, as in the simulator: a few cm off the truth on the 5 cm map even with
+    # exact odometry); the simulator's truth ends at the goal.
     _stamp, pose, _ = m.pose_with_covariance_from_msg(node.published("/amcl_pose")[-1])
     true = clock.info.true_pose
-    assert np.hypot(pose[0] - true.x, pose[1] - true.y) < 0.01
+    est = s["final_pose_estimate"]
+    assert np.hypot(pose[0] - est[0], pose[1] - est[1]) < 0.01
+    assert np.hypot(pose[0] - true.x, pose[1] - true.y) < 0.05
     assert math.hypot(true.x - 8.0, true.y - 4.3) < 0.3
     tf = m.tf_from_msg(node.published("/tf")[-1])[0]
     assert (tf.frame_id, tf.child_frame_id) == ("map", "odom")
