@@ -5,9 +5,9 @@ tenth of a metre in corridors, which is the whole margin of a door 0.2 m wider t
 robot. The refiner minimises the squared signed distance (zero on obstacle boundaries) of the
 scan's points to the static map's obstacles with a Gaussian prior at the previous refined
 pose carried by odometry (the localiser's pose at the start, or once the two are more than
-``max_divergence_m`` apart while the scans stop matching), so directions the scan does not constrain (along a corridor)
-follow odometry. Points farther than
-``inlier_distance_m`` from any mapped obstacle (walkers, unmapped boxes) are ignored. A
+``max_divergence_m`` apart while the scans stop matching), so directions the scan does not
+constrain (along a corridor) follow odometry. Points farther than ``inlier_distance_m`` from
+any mapped obstacle (walkers, unmapped boxes) are ignored. A
 result with too few inliers, a large residual or a correction beyond the limits is dropped
 and the localiser's pose is used unchanged.
 """
