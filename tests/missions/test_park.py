@@ -1,4 +1,5 @@
-"""The parking mission's own pieces: the parking monitor's obstacle memory."""
+"""The parking mission's own pieces: the parking monitor's obstacle memory, the search's
+first report and the missed-slot count."""
 
 from __future__ import annotations
 
@@ -7,8 +8,17 @@ import math
 import numpy as np
 from numpy.typing import NDArray
 
-from ackernav.missions.park import _parking_memory
+from ackernav.geometry.se2 import Pose2D, compose, inverse
+from ackernav.missions.park import (
+    ParkingRequest,
+    _detection_quality,
+    _parking_memory,
+    run_parking,
+)
+from ackernav.parking.detection import DetectedSlot
 from ackernav.robot.interface import LaserScan
+from ackernav.robot.profile import load_profile
+from ackernav.world import load_world
 
 
 class _Memory:
@@ -37,3 +47,27 @@ def test_memory_is_the_scan_plus_the_detector_hits_in_base_link() -> None:
     assert mem.asked == [(2.0, 1.0, 2.5)]
     # No scan this tick: the memory alone.
     assert _parking_memory(mem, pose, [], mount).shape == (2, 2)  # type: ignore[arg-type]
+
+
+def test_search_reports_the_first_corridor_slot_before_passing_it() -> None:
+    # etsi_corridor, right, seed 0: a lone range-noise hit off the wall used to split
+    # right_0, so the robot drove past it and parked in right_1 (one missed slot).
+    req = ParkingRequest(load_world("etsi_corridor"), load_profile("hunter2"), "right",
+                         seed=0, max_time_s=5.0)
+    r = run_parking(req)
+    assert r["detected"] and r["slot"] == "right_0"
+    assert r["missed_slots"] == 0 and r["false_slots"] == 0
+    assert 2.9 < r["detected_length_m"] < 3.1 and 0.95 < r["detected_depth_m"] < 1.15
+
+
+def test_missed_counts_free_slots_from_the_start_to_the_chosen_one() -> None:
+    world = load_world("public_parking")
+    req = ParkingRequest(world, load_profile("hunter2"), "right")
+    slots = {s.name: s for s in world.slots}
+    # The search starts 1.1 m past right_1's centre: right_0 and right_1 lie behind it.
+    origin = np.array([slots["right_1"].pose.x + 1.1, slots["right_1"].pose.y + 2.0, 0.0])
+    chosen = DetectedSlot(Pose2D.from_array(compose(inverse(origin),
+                                                    slots["right_3"].pose.as_array())),
+                          2.1, 1.0, "right", 0)
+    assert _detection_quality(req, origin, [chosen], chosen) == (1, 0)  # right_2
+    assert _detection_quality(req, origin, [], None) == (4, 0)  # right_2 .. right_5

@@ -11,7 +11,7 @@ from numpy.typing import NDArray
 
 from ackernav.geometry.se2 import compose, inverse
 from ackernav.parking.detection import DetectedSlot
-from ackernav.parking.scan_gaps import ScanGapsDetector, _bridge, _runs
+from ackernav.parking.scan_gaps import ScanGapsDetector, _blocked, _bridge, _runs
 from ackernav.robot.interface import SteerCommand
 from ackernav.robot.profile import load_profile
 from ackernav.sim import SimOptions, Simulator
@@ -125,6 +125,14 @@ def test_runs_and_bridge() -> None:
     assert _bridge(m, 1).tolist() == [False, True, True, False, False, True, True, True, True,
                                       True]
     assert _bridge(m, 0).tolist() == m.tolist()
+
+
+def test_lone_hits_do_not_block() -> None:
+    # Hits in front of the kerb per column: one hit with empty neighbours is range noise;
+    # two hits, or one next to a hit column (an obstacle's edge), block.
+    hits = np.array([0, 1, 0, 0, 2, 0, 1, 3, 5, 1, 0, 1], dtype=np.int64)
+    assert np.flatnonzero(_blocked(hits)).tolist() == [4, 6, 7, 8, 9]
+    assert not _blocked(np.zeros(3, dtype=np.int64)).any()
 
 
 def test_incremental_kerb_summaries_match_the_hit_grid(first_occupied_drive: Drive) -> None:

@@ -26,6 +26,7 @@ from ackernav.missions.park import (
     ParkingRequest,
     _known_slot,
     _monitored,
+    _parking_memory,
     aisle_goal,
     parking_monitor,
 )
@@ -92,7 +93,10 @@ def park_on_robot(robot: Robot, req: ParkingRequest, *, initial_pose: Pose2D,
                         controller_overrides=(("desired_linear_vel", req.search_speed_mps),))
     grid = load_static_map(req.world, opts.map_resolution_m)
     _check(robot, req, initial_pose, scan_timeout_s, grid)
-    parts = build_navigation(grid, prof, opts, req.seed, initial_pose)
+    # As run_parking: the navigator drives the aisle on the pose source's pose as is (no
+    # nav_pose), so /tf records the pose source's map -> odom.
+    parts = dataclasses.replace(build_navigation(grid, prof, opts, req.seed, initial_pose),
+                                nav_pose=None)
     nav, source = parts.navigator, parts.pose_source
     from ackernav.slam.laser_odometry import LaserOdometry
 
@@ -101,7 +105,8 @@ def park_on_robot(robot: Robot, req: ParkingRequest, *, initial_pose: Pose2D,
     detector: Any = (ScanGapsDetector(sides=(req.side,)) if planned else SideBeamsDetector())
 
     def estimator(slot: DetectedSlot) -> DetectedSlot | None:
-        cands = [s for s in detector.estimate() if s.side == slot.side]
+        # Any length: the slot is chosen, only its estimate is refined (as run_parking).
+        cands = [s for s in detector.estimate(min_length_m=0.5) if s.side == slot.side]
         if not cands:
             return None
         best: DetectedSlot = min(cands, key=lambda s: math.hypot(s.pose.x - slot.pose.x,
@@ -163,11 +168,12 @@ def park_on_robot(robot: Robot, req: ParkingRequest, *, initial_pose: Pose2D,
             else:
                 if planned:
                     for scan in scans:
-                        detector.update(scan, det_pose)
+                        detector.update(scan, det_pose, report=False)
                 cmd = manoeuvre.tick(t, det_pose, obs.odom, obs.scans)
                 if planned:
+                    memory = _parking_memory(detector, det_pose, obs.scans, parts.laser_mount)
                     cmd, stopped = _monitored(cmd, monitor, nav, pose_map, obs.scans, prof,
-                                              None)
+                                              parts, points_base=memory)
                     monitor_stops += stopped
                     nav.sense(t, pose_map, obs.scans)
                 if manoeuvre.status != "active" and abs(obs.odom.v_mps) < 1e-3:

@@ -171,7 +171,10 @@ def run_parking(req: ParkingRequest, out_dir: Path | None = None, *, gif: bool =
                 cmd, stopped = _monitored(cmd, monitor, nav, pose_map, obs.scans, prof, stack,
                                           points_base=memory)
                 monitor_stops += stopped
-                nav.sense(t, pose_map, obs.scans)
+                if sink is not None:
+                    # Only the recorded costmaps read the navigator now (the monitor uses
+                    # the detector's memory): keep them current for the recording.
+                    nav.sense(t, pose_map, obs.scans)
             if manoeuvre.status != "active" and abs(obs.odom.v_mps) < 1e-3:
                 break
         obs, info = sim.step(cmd, dt)
@@ -340,13 +343,15 @@ def _detection_quality(req: ParkingRequest, origin: NDArray[np.float64],
                        reported: list[DetectedSlot], chosen: DetectedSlot | None
                        ) -> tuple[int, int]:
     """(missed, false): free slots on the side passed before the chosen one without a
-    report, and reports that match an occupied or too-short slot."""
+    report, and reports that match an occupied or too-short slot. A slot wholly behind the
+    start, which the search never drove along, is not missed."""
     w = req.world
+    start = compose(origin, np.zeros(3))
     side_slots = [s for row in w.parking_rows if row.side == req.side
-                  for s in row.slots if _really_free(w, s)]
+                  for s in row.slots if _really_free(w, s)
+                  and relative(start, s.pose.as_array())[0] > -s.length_m / 2]
     if not side_slots:
         return 0, 0
-    start = compose(origin, np.zeros(3))
     along = {s.name: float(relative(start, s.pose.as_array())[0]) for s in side_slots}
     matched = {}
     false = 0

@@ -6,8 +6,9 @@ the kerb's lateral histogram sharpest). Per side:
 
 1. the kerb is the strongest lateral peak at least ``min_kerb_distance_m`` from the track;
 2. a cell column along the row is *blocked* if any hit lies between ``kerb_band_m`` and
-   ``max_depth_m`` in front of the kerb (separators, parked objects, pillars), and *seen free*
-   if the kerb itself was hit there (so the laser looked through the slot);
+   ``max_depth_m`` in front of the kerb (separators, parked objects, pillars; a lone hit,
+   one in a column whose neighbours have none, is range noise off the kerb and blocks
+   nothing), and *seen free* if the kerb itself was hit there (the laser looked through);
 3. a slot is a run of seen-free, unblocked columns bounded by blocked columns at both ends;
    its depth comes from the obstacles that bound it (their far face if they touch the kerb,
    like separators, else their near face, like pillars), its pose from a line fit of the kerb
@@ -22,12 +23,14 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, replace
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from ackernav.config import opt
 from ackernav.geometry.se2 import Pose2D, compose, transform_points
+from ackernav.parking._kernels import accumulate_hits, cell_means_near
 from ackernav.parking.detection import DetectedSlot, Side
 from ackernav.robot.interface import LaserScan
 
@@ -85,9 +88,9 @@ class ScanGapsDetector:
         self._hits = np.zeros((self._nx, self._ny), dtype=np.uint16)
         self._ysum = np.zeros((self._nx, self._ny), dtype=np.float32)
         self._xsum = np.zeros((self._nx, self._ny), dtype=np.float32)
-        # Incremental summaries for the kerb search: per cell, "this lateral bin or a
-        # neighbour was hit in this column"; per lateral bin, how many columns that holds
-        # and how many hits it has.
+        # Incremental summaries for the kerb search (kept by ``accumulate_hits``): per cell,
+        # "this lateral bin or a neighbour was hit in this column"; per lateral bin, how
+        # many columns that holds and how many hits it has.
         self._seen3 = np.zeros((self._nx, self._ny), dtype=np.bool_)
         self._seen3_cols = np.zeros(self._ny, dtype=np.int64)
         self._lat_hits = np.zeros(self._ny, dtype=np.int64)
@@ -171,12 +174,9 @@ class ScanGapsDetector:
         ix = np.floor((rp[:, 0] + o.behind_m) / o.cell_m).astype(np.int64)
         iy = np.floor((rp[:, 1] + o.max_lateral_m) / o.cell_m).astype(np.int64)
         ok = (ix >= 0) & (ix < self._nx) & (iy >= 0) & (iy < self._ny)
-        ix, iy = ix[ok], iy[ok]
-        self._mark_seen(ix, iy)
-        np.add.at(self._hits, (ix, iy), 1)
-        np.add.at(self._ysum, (ix, iy), rp[ok, 1].astype(np.float32))
-        np.add.at(self._xsum, (ix, iy), rp[ok, 0].astype(np.float32))
-        np.add.at(self._lat_hits, iy, 1)
+        accumulate_hits(self._hits, self._xsum, self._ysum, self._seen3, self._seen3_cols,
+                        self._lat_hits, ix[ok], iy[ok], rp[ok, 0].astype(np.float32),
+                        rp[ok, 1].astype(np.float32))
         self._scans += 1
         if not report or self._scans % self.options.extract_every:
             return []
@@ -187,21 +187,6 @@ class ScanGapsDetector:
                 self.reported.append(slot)
                 new.append(slot)
         return new
-
-    def _mark_seen(self, ix: NDArray[np.int64], iy: NDArray[np.int64]) -> None:
-        """Update the kerb-search summaries for hits about to be added at (ix, iy)."""
-        fresh = self._hits[ix, iy] == 0
-        if not np.any(fresh):
-            return
-        fx, fy = ix[fresh], iy[fresh]
-        for dj in (-1, 0, 1):
-            j = fy + dj
-            ok = (j >= 1) & (j <= self._ny - 2)
-            lin = np.unique(fx[ok] * self._ny + j[ok])
-            cx, cy = lin // self._ny, lin % self._ny
-            new = ~self._seen3[cx, cy]
-            self._seen3[cx[new], cy[new]] = True
-            np.add.at(self._seen3_cols, cy[new], 1)
 
     def obstacle_points(self, slot: DetectedSlot, reach_m: float = 7.0,
                         min_hits: int = 2) -> NDArray[np.float64]:
@@ -222,13 +207,9 @@ class ScanGapsDetector:
         iy1 = min(int((c[1] + radius_m + o.max_lateral_m) / o.cell_m) + 1, self._ny)
         if ix1 <= ix0 or iy1 <= iy0:
             return np.zeros((0, 2))
-        hits = self._hits[ix0:ix1, iy0:iy1]
-        ii, jj = np.nonzero(hits >= min_hits)
-        n = hits[ii, jj].astype(np.float64)
-        xy_row = np.stack([self._xsum[ix0:ix1, iy0:iy1][ii, jj] / n,
-                           self._ysum[ix0:ix1, iy0:iy1][ii, jj] / n], axis=1)
-        near = np.hypot(xy_row[:, 0] - c[0], xy_row[:, 1] - c[1]) < radius_m
-        return transform_points(self._frame, xy_row[near])
+        xy_row = cell_means_near(self._hits, self._xsum, self._ysum, ix0, ix1, iy0, iy1,
+                                 float(c[0]), float(c[1]), float(radius_m), int(min_hits))
+        return transform_points(self._frame, xy_row)
 
     # Extraction --------------------------------------------------------------------------
     def _kerb_index(self, side: Side) -> int | None:
@@ -236,7 +217,7 @@ class ScanGapsDetector:
         the row (parked cars' fronts also make lines, nearer to the track)."""
         o = self.options
         # Length seen per lateral bin, counting a column if the bin or a neighbour was hit
-        # (kept up to date by :meth:`_mark_seen`).
+        # (kept up to date by ``accumulate_hits``).
         length = self._seen3_cols * o.cell_m
         y = (np.arange(self._ny) + 0.5) * o.cell_m - o.max_lateral_m
         inner = np.abs(y) < o.max_lateral_m - 0.5  # the window's edge cuts lines obliquely
@@ -280,7 +261,7 @@ class ScanGapsDetector:
         else:
             front = self._hits[:, j0:k + depth_cells + 1]
         kerb = self._hits[:, max(k - band, 0):k + band + 1].sum(axis=1) > 0
-        blocked = front.sum(axis=1) > 0
+        blocked = _blocked(front.sum(axis=1))
         seen = _bridge(kerb & ~blocked, o.bridge_cells) & ~blocked
         slots = []
         for a, b in _runs(seen):
@@ -392,6 +373,17 @@ class ScanGapsDetector:
                  resid / max(length, 0.1))
         return DetectedSlot(Pose2D.from_array(centre), length, depth, side, stamp_ns,
                             sigma=sigma, detector=self.name)
+
+
+def _blocked(front_hits: NDArray[np.integer[Any]]) -> NDArray[np.bool_]:
+    """Columns with a hit in front of the kerb, less lone hits: one hit in a column whose
+    neighbours have none is range noise (a wall hit a few sigma off the kerb line), not an
+    obstacle, which the scans at 40 Hz hit many times over a few columns."""
+    hit = front_hits > 0
+    near = np.zeros_like(hit)
+    near[1:] |= hit[:-1]
+    near[:-1] |= hit[1:]
+    return np.asarray(hit & ((front_hits > 1) | near), dtype=bool)
 
 
 def _runs(mask: NDArray[np.bool_]) -> list[tuple[int, int]]:
