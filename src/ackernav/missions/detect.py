@@ -26,7 +26,8 @@ from ackernav.robot.interface import LaserScan, Odometry
 from ackernav.slam.laser_odometry import LaserOdometry
 from ackernav.slam.offline import interpolate_odometry
 
-__all__ = ["DETECTORS", "NoOverlapError", "ReplayedSlot", "SlotReplay", "detect_in_records"]
+__all__ = ["DETECTORS", "NoOverlapError", "ReplayedSlot", "SlotReplay", "detect_in_records",
+           "make_detector"]
 
 DETECTORS = ("scan_gaps", "side_beams")
 
@@ -67,7 +68,9 @@ class SlotReplay:
     distance_m: float
 
 
-def _detector(name: str, sides: tuple[Side, ...], mount: FloatArray) -> Any:
+def make_detector(name: str, sides: tuple[Side, ...], mount: ArrayLike) -> Any:
+    """A slot detector by name for a laser at ``mount`` (x, y, yaw in base_link)."""
+    mount = np.asarray(mount, dtype=float)
     if name == "scan_gaps":
         o = replace(ScanGapsOptions(), laser_x_m=float(mount[0]), laser_y_m=float(mount[1]),
                     laser_yaw_rad=float(mount[2]))
@@ -102,7 +105,7 @@ def detect_in_records(scans: Sequence[LaserScan], odometry: Sequence[Odometry],
     if not (math.isfinite(scan_period_s) and scan_period_s >= 0):
         raise ConfigError(f"scan_period_s: must be >= 0, got {scan_period_s}")
     mount = np.asarray(laser_mount, dtype=float).reshape(3)
-    det = _detector(detector, sides, mount)
+    det = make_detector(detector, sides, mount)
     poses, used = interpolate_odometry(odometry, [s.stamp_ns for s in scans])
     in_span = used.copy()
     used &= _throttled([int(s.stamp_ns) for s in scans], in_span, scan_period_s)

@@ -21,6 +21,7 @@ from numpy.typing import NDArray
 
 from ackernav.errors import ConfigError
 from ackernav.geometry.se2 import Pose2D, compose, inverse, relative
+from ackernav.missions.detect import make_detector
 from ackernav.missions.live import NoScansError, TickHook, load_static_map, record_tick
 from ackernav.missions.park import (
     ParkingRequest,
@@ -34,9 +35,7 @@ from ackernav.missions.stack import NavParts, StackOptions, build_navigation
 from ackernav.parking.detection import DetectedSlot
 from ackernav.parking.outcome import OutcomeBounds
 from ackernav.parking.planned import PlannedManoeuvre
-from ackernav.parking.scan_gaps import ScanGapsDetector
 from ackernav.parking.scripted import ScriptedManoeuvre
-from ackernav.parking.side_beams import SideBeamsDetector
 from ackernav.robot.interface import Observation, Robot, SteerCommand, Twist
 
 __all__ = ["estimated_offsets", "park_on_robot"]
@@ -102,7 +101,8 @@ def park_on_robot(robot: Robot, req: ParkingRequest, *, initial_pose: Pose2D,
 
     lo = LaserOdometry(parts.laser_mount)
     planned = req.method == "planned"
-    detector: Any = (ScanGapsDetector(sides=(req.side,)) if planned else SideBeamsDetector())
+    detector: Any = make_detector("scan_gaps" if planned else "side_beams", (req.side,),
+                                  parts.laser_mount)
 
     def estimator(slot: DetectedSlot) -> DetectedSlot | None:
         # Any length: the slot is chosen, only its estimate is refined (as run_parking).

@@ -22,6 +22,7 @@ from numpy.typing import NDArray
 from ackernav.errors import ConfigError
 from ackernav.geometry.se2 import Pose2D, compose, inverse, relative, transform_points
 from ackernav.io import write_json
+from ackernav.missions.detect import make_detector
 from ackernav.missions.metrics import path_length
 from ackernav.missions.stack import StackOptions, build_stack
 from ackernav.navigation.collision_monitor import (
@@ -34,7 +35,6 @@ from ackernav.parking.outcome import ContactRecord, classify
 from ackernav.parking.planned import PlannedManoeuvre
 from ackernav.parking.scan_gaps import ScanGapsDetector
 from ackernav.parking.scripted import ScriptedManoeuvre
-from ackernav.parking.side_beams import SideBeamsDetector
 from ackernav.robot.interface import SteerCommand, Twist
 from ackernav.robot.profile import RobotProfile
 from ackernav.sim.trace import TraceRecorder
@@ -101,8 +101,8 @@ def run_parking(req: ParkingRequest, out_dir: Path | None = None, *, gif: bool =
     lo = LaserOdometry(stack.laser_mount)
     lo_gate = _MotionGate()
     planned = req.method == "planned"
-    detector: Any = (ScanGapsDetector(sides=(req.side,)) if planned
-                     else SideBeamsDetector())
+    detector: Any = make_detector("scan_gaps" if planned else "side_beams", (req.side,),
+                                  stack.laser_mount)
     manoeuvre: Any
 
     def estimator(slot: DetectedSlot) -> DetectedSlot | None:
@@ -150,7 +150,7 @@ def run_parking(req: ParkingRequest, out_dir: Path | None = None, *, gif: bool =
                 # travel to converge, expressing the slot in the laser-odometry frame.
                 travelled = float(np.hypot(*(obs.odom.pose[:2] - start_xy)))
                 if chosen is None and travelled >= req.known_slot_after_m:
-                    map_to_lo = compose(pose_map, inverse(lo_pose))
+                    map_to_lo = compose(pose_map, inverse(det_pose))
                     chosen = _known_slot(req, map_to_lo)
             elif chosen is None and reported:
                 chosen = reported[0]

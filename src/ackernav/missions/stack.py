@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -231,7 +231,10 @@ def build_navigation(grid: OccupancyGrid, profile: RobotProfile, options: StackO
                           getattr(getattr(controller, "options", None), "vx_max", 0.5)))
     refiner = (ScanPoseRefiner(grid, o.scan_refiner) if o.scan_refiner.enabled
                and o.pose_source != "ground_truth" else None)
-    nav_pose = NavigationPose(refiner, MapOdomSmoother(o.pose_smoother), mount)
+    # The ground truth is the debugging reference: the navigator sees it unsmoothed.
+    smooth = (o.pose_smoother if o.pose_source != "ground_truth"
+              else replace(o.pose_smoother, enabled=False))
+    nav_pose = NavigationPose(refiner, MapOdomSmoother(smooth), mount)
     return NavParts(grid, navigator, source, mount, speed, nav_pose)
 
 

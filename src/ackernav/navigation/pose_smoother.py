@@ -59,6 +59,7 @@ class MapOdomSmoother:
         raw = np.asarray(raw_map_to_odom, dtype=float)
         odom = np.asarray(odom_pose, dtype=float)
         o = self.options
+        dt_s = max(dt_s, 0.0)
         if self._m2o is None or not o.enabled:
             self._m2o = raw.copy()
             return compose(raw, odom)

@@ -33,7 +33,8 @@ def accumulate_hits(hits: NDArray[np.uint16], xsum: NDArray[np.float32],
                 if 1 <= jj <= ny - 2 and not seen3[i, jj]:
                     seen3[i, jj] = True
                     seen3_cols[jj] += 1
-        hits[i, j] += 1
+        if hits[i, j] < 65535:  # uint16: saturate (a robot standing still keeps adding)
+            hits[i, j] += 1
         ysum[i, j] += y[k]
         xsum[i, j] += x[k]
         lat_hits[j] += 1

@@ -22,6 +22,7 @@ All of it runs in the odometry frame, where the pose is smooth and locally exact
 from __future__ import annotations
 
 import math
+import sys
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
@@ -134,10 +135,19 @@ class PlannedManoeuvre:
     def start(self, slot: DetectedSlot, pose: NDArray[np.float64], t_s: float) -> None:
         """Plan from ``pose`` into ``slot`` and begin."""
         self._status = "active"
+        self._reason = ""
         self._gears = 0
         self._last_dir = 1
         self.stalls = 0
+        self.replans = 0
         self._reapproaches = 0
+        self._settle_until = -1.0
+        self._still_since = None
+        self._approaching = False
+        self._next_refresh = 0.0
+        self._queue = []
+        self._approach_move = None
+        self.tracker.stop()  # a manoeuvre started again never drives an old segment
         self._set_slot(slot)
         # A slot found by the search is the detector's; a given one waits for confirmation.
         self._confirmed = slot.detector not in ("", "given")
@@ -280,7 +290,7 @@ class PlannedManoeuvre:
                                      self.options.approach_speed_mps)
             if self.debug:
                 print(f"  approach re-planned: {np.round(self.to_canonical(pose), 3)} -> "
-                      f"{np.round(move.poses[-1], 3)}")
+                      f"{np.round(move.poses[-1], 3)}", file=sys.stderr)
             return
         # Keep driving the old approach; the stop at its end re-plans.
         self._queue, self.plan, self._lane_y, self._approach_move = saved
@@ -356,7 +366,7 @@ class PlannedManoeuvre:
         if self.debug:
             print(f"t={t_s:.1f} [{self._phase}] at {np.round(here, 3)} dir={move.direction} "
                   f"from {np.round(move.poses[0], 3)} to {np.round(move.poses[-1], 3)} "
-                  f"len={move.length_m:.2f} queue={len(self._queue)}")
+                  f"len={move.length_m:.2f} queue={len(self._queue)}", file=sys.stderr)
         if move.direction != self._last_dir:
             if self._gears >= o.max_gear_changes:
                 return self._finish("gear budget spent")
