@@ -32,6 +32,7 @@ from ackernav.missions.park import (
     parking_monitor,
 )
 from ackernav.missions.stack import NavParts, StackOptions, build_navigation
+from ackernav.navigation.scan_refiner import ScanRefinerOptions
 from ackernav.parking.detection import DetectedSlot
 from ackernav.parking.outcome import OutcomeBounds
 from ackernav.parking.planned import PlannedManoeuvre
@@ -89,7 +90,8 @@ def park_on_robot(robot: Robot, req: ParkingRequest, *, initial_pose: Pose2D,
     sent. The robot is stopped at the end, also on errors."""
     prof = req.profile
     opts = StackOptions(controller="rpp", pose_source=req.pose_source, perturb_start=False,
-                        controller_overrides=(("desired_linear_vel", req.search_speed_mps),))
+                        controller_overrides=(("desired_linear_vel", req.search_speed_mps),),
+                        scan_refiner=ScanRefinerOptions(enabled=False))
     grid = load_static_map(req.world, opts.map_resolution_m)
     _check(robot, req, initial_pose, scan_timeout_s, grid)
     # As run_parking: the navigator drives the aisle on the pose source's pose as is (no

@@ -30,6 +30,7 @@ from ackernav.navigation.collision_monitor import (
     CollisionMonitorOptions,
     to_twist,
 )
+from ackernav.navigation.scan_refiner import ScanRefinerOptions
 from ackernav.parking.detection import DetectedSlot
 from ackernav.parking.outcome import ContactRecord, classify
 from ackernav.parking.planned import PlannedManoeuvre
@@ -93,8 +94,10 @@ def run_parking(req: ParkingRequest, out_dir: Path | None = None, *, gif: bool =
     t_wall = time.perf_counter()
     prof = req.profile
     ctrl = {"desired_linear_vel": req.search_speed_mps}
+    # The aisle drive uses the pose source's pose as is: no scan refiner to build.
     opts = StackOptions(controller="rpp", pose_source=req.pose_source, noise=req.noise,
-                        controller_overrides=tuple(ctrl.items()))
+                        controller_overrides=tuple(ctrl.items()),
+                        scan_refiner=ScanRefinerOptions(enabled=False))
     stack, obs, info = build_stack(req.world, prof, opts, req.seed)
     sim, nav = stack.sim, stack.navigator
     origin = sim.odom_origin.as_array()           # ground truth: evaluation only
