@@ -9,8 +9,6 @@ import pytest
 import yaml
 
 from ackernav.cli import main
-from ackernav.cli.park import parse_slot
-from ackernav.errors import ConfigError
 
 _FAST = ["--noise", "none", "--pose-source", "ground_truth"]
 
@@ -61,12 +59,16 @@ def test_bad_input_is_a_clear_error(argv: list[str], message: str, tmp_path,
     assert err.startswith("ackernav: error: ") and message in err
 
 
-def test_parse_slot() -> None:
-    assert parse_slot("1,2,0.5,2.0,1.0") == (1.0, 2.0, 0.5, 2.0, 1.0)
-    with pytest.raises(ConfigError, match="positive"):
-        parse_slot("1,2,0,0,1")
-    with pytest.raises(ConfigError, match="five"):
-        parse_slot("1,2,x,2,1")
+def test_slot_arguments_keep_their_messages(tmp_path, capsys: pytest.CaptureFixture[str]
+                                            ) -> None:
+    out = str(tmp_path / "out")
+    for slot, message in (("1,2,0,0,1", "--slot: length and depth must be positive"),
+                          ("1,2,x,2,1", "--slot: expected five numbers x,y,yaw,length,depth"),
+                          ("1,2,0,inf,1", "--slot: expected five finite numbers"),
+                          ("1,2,0,2,1", "overlaps wall 'perimeter_west' of public_parking")):
+        assert main(["park", "public_parking", "--side", "right", "--slot", slot,
+                     "-o", out]) == 2
+        assert message in capsys.readouterr().err
 
 
 def test_park_writes_the_run_folder(tmp_path, capsys: pytest.CaptureFixture[str]) -> None:

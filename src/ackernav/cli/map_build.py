@@ -134,7 +134,7 @@ def _scripted_loop(session: Any, state: Any, ticks: list[tuple[str, ...]]) -> st
 
 def _terminal_loop(session: Any, state: Any, period: float) -> None:
     """The keys of ``ackernav teleop`` from the terminal, paced in real time."""
-    from ackernav.cli.teleop import _key_loop
+    from ackernav.cli.teleop import key_loop
     from ackernav.errors import AckernavError
 
     if not sys.stdin.isatty():  # pragma: no cover - guarded by the caller
@@ -153,7 +153,7 @@ def _terminal_loop(session: Any, state: Any, period: float) -> None:
                              f"{st.omega_radps:+.1f}  slam {x:+7.2f} {y:+7.2f} {yaw:+.2f}  "
                              f"scans {session.scans_mapped}  contacts {session.contacts}   ")
 
-    _key_loop(period, state, tick, paced=True)
+    key_loop(period, state, tick, paced=True)
 
 
 def _write(world: Any, args: argparse.Namespace, result: Any, label: str,

@@ -19,7 +19,7 @@ from typing import Any
 
 from ackernav.cli._common import Commands, emit
 
-__all__ = ["register"]
+__all__ = ["key_loop", "register"]
 
 _ESCAPES = {"\x1b[A": "up", "\x1b[B": "down", "\x1b[C": "right", "\x1b[D": "left",
             " ": "space", "q": "q", "Q": "q"}
@@ -77,7 +77,7 @@ def _live_axes() -> Any:
         return None
 
 
-def _key_loop(period_s: float, state: Any, tick: Any, paced: bool) -> Any:
+def key_loop(period_s: float, state: Any, tick: Any, paced: bool) -> Any:
     """Read keys, call ``tick(state)`` every ``period_s``; returns the final state."""
     import select
     import termios
@@ -194,7 +194,7 @@ def _teleop(args: argparse.Namespace) -> int:
             _draw(live, world, rec, save_run_png, draw_trace, Path(args.output))
 
     try:
-        _key_loop(period, state, tick, paced=True)
+        key_loop(period, state, tick, paced=True)
     finally:
         if sink is not None:
             sink.close()
@@ -232,7 +232,7 @@ def _teleop_robot(args: argparse.Namespace, profile: Any, state: Any) -> int:
                          f"{o.y:+.2f} {o.yaw:+.2f}   ")
 
     try:
-        _key_loop(period, state, tick, paced=False)
+        key_loop(period, state, tick, paced=False)
     finally:
         try:
             robot.stop()

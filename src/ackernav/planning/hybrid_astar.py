@@ -125,7 +125,6 @@ class _CostmapCache:
         self.thresh = thresh
 
 
-
 @functools.lru_cache(maxsize=8)
 def _footprint_offsets(half_length_cells: float, half_width_cells: float, bins: int, sub: int,
                        yaw_margin_rad: float) -> tuple[NDArray[np.int16], NDArray[np.int64]]:
@@ -134,6 +133,7 @@ def _footprint_offsets(half_length_cells: float, half_width_cells: float, bins: 
     offs, counts = footprint_offsets(half_length_cells, half_width_cells, bins, sub,
                                      yaw_margin_rad)
     return offs, counts
+
 
 class HybridAStar:
     """Nav2-style Hybrid-A*; ``plan(costmap, start, goal) -> Path`` of base_link poses."""

@@ -162,10 +162,10 @@ def install(monkeypatch: pytest.MonkeyPatch) -> FakeRclpy:
         pkg, kind, name = full.split("/")
         if kind != "msg":
             continue
-        mod = packages.get(pkg)
-        if mod is None:
-            mod = packages[pkg] = types.ModuleType(f"{pkg}.msg")
+        msgs = packages.get(pkg)
+        if msgs is None:
+            msgs = packages[pkg] = types.ModuleType(f"{pkg}.msg")
             monkeypatch.setitem(sys.modules, pkg, types.ModuleType(pkg))
-            monkeypatch.setitem(sys.modules, f"{pkg}.msg", mod)
-        setattr(mod, name, cls)
+            monkeypatch.setitem(sys.modules, f"{pkg}.msg", msgs)
+        setattr(msgs, name, cls)
     return state

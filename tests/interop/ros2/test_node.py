@@ -243,10 +243,109 @@ def test_parse_park_request() -> None:
     assert parse_park_request("left", world, "right") == ("left", None)
     side, slot = parse_park_request("right_0", world, "left")
     assert side == "right" and slot is not None and slot[0] == pytest.approx(8.1125)
-    assert parse_park_request("1,2,0,2,1", world, "left") == ("left", (1.0, 2.0, 0.0, 2.0, 1.0))
+    assert parse_park_request(" 8,4.3,0,2,1 ", world, "left") == ("left",
+                                                                 (8.0, 4.3, 0.0, 2.0, 1.0))
     from ackernav.errors import ConfigError
 
     with pytest.raises(ConfigError, match="slot name of public_parking"):
         parse_park_request("spot_7", world, "right")
-    with pytest.raises(ConfigError, match="positive"):
-        parse_park_request("1,2,0,0,1", world, "right")
+
+
+@pytest.mark.parametrize(("text", "message"), [
+    ("8,4.3,0,0,1", "/park: length and depth must be positive"),
+    ("8,4.3,0,2,-1", "/park: length and depth must be positive"),
+    ("8,4.3,0,inf,1", "/park: expected five finite numbers"),
+    ("8,nan,0,2,1", "/park: expected five finite numbers"),
+    ("inf,4.3,0,2,1", "/park: expected five finite numbers"),
+    ("8,4.3,0,2", "/park: expected five finite numbers"),
+    ("8,4.3,x,2,1", "/park: expected five numbers"),
+    ("1,2,0,2,1", "/park: the slot 2.00 x 1.00 m at (1.00, 2.00) overlaps wall"),
+])
+def test_bad_park_requests_are_refused(text: str, message: str) -> None:
+    from ackernav.errors import ConfigError
+
+    with pytest.raises(ConfigError) as info:
+        parse_park_request(text, load_world("public_parking"), "right")
+    assert message in str(info.value)
+
+
+class FailingClock(SimClock):
+    """A SimClock that, at its ``fail_at``-th sleep, pushes one scan in the wrong frame."""
+
+    fail_at = 100
+
+    def sleep(self, duration_s: float) -> None:
+        super().sleep(duration_s)
+        if len(self.applied) == self.fail_at:
+            self.rclpy.node.push("/scan", m.laser_scan_to_msg(_scan(self.t_ns, "laser")))
+
+
+def test_after_a_failed_mission_the_next_goal_starts_where_the_robot_is(
+        rclpy: fake_rclpy.FakeRclpy, bridge: RosBridge, profile: RobotProfile) -> None:
+    world = load_world("public_parking")
+    sim = Simulator(world, profile, SimOptions(noise="none"))
+    obs, _ = sim.reset(0, world.start_pose, perturb_start=False)
+    clock = FailingClock(sim, rclpy)
+    bridge.clock = clock
+    clock.publish(obs)
+    p = world.start_pose
+    opts = MissionNodeOptions(scene="public_parking", initial_pose=(p.x, p.y, p.yaw),
+                              pose_source="odometry", max_time_s=90.0)
+    node_ = MissionNode(bridge, opts, Ros2Robot(profile, bridge, clock))
+    rclpy.node.push("/goal_pose", m.pose_stamped_to_msg(0, [8.0, 4.3, 0.0], "map"))
+    s = node_.poll()
+    assert s is not None and s["outcome"] == "error" and s["error_type"] == "LaserFrameError"
+    status = json.loads(rclpy.node.published("/ackernav/status")[-1].data)
+    assert status["outcome"] == "error" and "laser_frame_id:=laser_link" in status["error"]
+    assert "the next request starts from" in status["message"]
+    assert rclpy.node.logger.lines[-1][0] == "error"
+    assert m.twist_from_msg(rclpy.node.published("/cmd_vel")[-1]) == Twist(0.0, 0.0)
+    true = clock.info.true_pose
+    assert math.hypot(true.x - p.x, true.y - p.y) > 0.5   # it failed midway, not at the start
+    assert math.hypot(status["pose_estimate"][0] - true.x,
+                      status["pose_estimate"][1] - true.y) < 0.1
+    # The robot rolls on while stopping; a good scan clears the frame error (no restart).
+    clock.sleep(0.5)
+    assert bridge.error is None
+    true = clock.info.true_pose
+    rclpy.node.push("/goal_pose", m.pose_stamped_to_msg(0, [8.0, 4.3, 0.0], "map"))
+    s2 = node_.poll()
+    assert s2 is not None and s2.get("reached"), s2
+    start = s2["start"]
+    assert math.hypot(start[0] - true.x, start[1] - true.y) < 0.1
+    assert abs(start[2] - true.yaw) < 0.05
+    assert math.hypot(clock.info.true_pose.x - 8.0, clock.info.true_pose.y - 4.3) < 0.3
+
+
+def test_a_good_static_transform_clears_a_mount_error(rclpy: fake_rclpy.FakeRclpy,
+                                                      bridge: RosBridge) -> None:
+    node = rclpy.node
+    bad = m.tf_to_msg([m.Transform(0, "base_link", "laser_link", 0.216, 0.0, 0.0, 0.305)])
+    good = m.tf_to_msg([m.Transform(1, "base_link", "/laser_link", 0.541, 0.0, 0.0, 0.305)])
+    node.push("/tf_static", bad)
+    node.push("/scan", m.laser_scan_to_msg(_scan(1)))
+    with pytest.raises(LaserFrameError):
+        bridge.scans_since(0)
+    node.push("/tf_static", good)
+    assert bridge.error is None and len(bridge.scans_since(0)) == 1
+    # A scan frame with a leading '/' is the same frame, as for goals.
+    node.push("/scan", m.laser_scan_to_msg(_scan(2, frame="/laser_link")))
+    assert len(bridge.scans_since(0)) == 2
+
+
+def test_amcl_pose_carries_the_pose_source_covariance(rclpy: fake_rclpy.FakeRclpy,
+                                                      bridge: RosBridge) -> None:
+    from types import SimpleNamespace
+
+    from ackernav.geometry.se2 import Pose2D
+    from ackernav.interop.ros2.mission_node import RosSink
+    from ackernav.localization.records import PoseEstimate
+
+    sink = RosSink(bridge)
+    cov = np.diag([0.04, 0.09, 0.01])
+    est = PoseEstimate(Pose2D(1.0, 2.0, 0.1), cov, 500, True, 7)
+    sink.navigation(7, None, SimpleNamespace(name="amcl", last=est), None)
+    sink.tf(7, np.array([1.0, 0.0, 0.0]), np.array([0.0, 2.0, 0.1]))
+    _stamp, pose, got = m.pose_with_covariance_from_msg(rclpy.node.published("/amcl_pose")[-1])
+    np.testing.assert_allclose(pose, [1.0, 2.0, 0.1], atol=1e-12)
+    np.testing.assert_allclose(got, cov, atol=1e-12)

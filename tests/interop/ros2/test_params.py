@@ -74,3 +74,11 @@ def test_bad_parameters(tmp_path: Path, params: object, message: str) -> None:
 def test_a_missing_file() -> None:
     with pytest.raises(ConfigError, match="file not found"):
         load_node_params("/nonexistent/node.yaml")
+
+
+def test_the_defaults_say_which_map_to_set() -> None:
+    with pytest.raises(ConfigError, match=r"neither is set; set scene .* or map_file"):
+        MissionNodeOptions()
+    with pytest.raises(ConfigError, match=r"both are set \(scene 'x', map_file 'm\.yaml'\)"):
+        MissionNodeOptions(scene="x", map_file="m.yaml")
+    assert MissionNodeOptions(scene="etsi_corridor").map_file == ""

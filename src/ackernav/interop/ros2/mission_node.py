@@ -2,7 +2,9 @@
 parking requests on /park run :func:`ackernav.missions.live_park.park_on_robot`, on the
 robot behind /cmd_vel and /odom (hunter_ros2), with /scan from urg_node. The node only
 converts and forwards: /plan, /amcl_pose and map -> odom come from the mission's ticks
-(:class:`RosSink`), each mission's summary goes out as JSON on the status topic.
+(:class:`RosSink`), each mission's summary goes out as JSON on the status topic (an error
+as ``{"outcome": "error", "error": ..., "pose_estimate": ...}``). The pose is kept on every
+tick, so a request after a failed mission starts where the robot is.
 
 Run it with ``python -m ackernav.interop.ros2.mission_node config/ros2_node.yaml`` after
 sourcing ROS 2 Humble. /park takes ``right`` / ``left`` (search that side), a slot name of
@@ -13,30 +15,38 @@ from __future__ import annotations
 
 import math
 import sys
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from ackernav.errors import AckernavError, ConfigError
-from ackernav.geometry.se2 import Pose2D, compose
+from ackernav.geometry.se2 import Pose2D, compose, relative
 from ackernav.interop.ros2.params import MissionNodeOptions
+from ackernav.parking.slot_spec import SlotSpec, check_slot_geometry, parse_slot
 
 if TYPE_CHECKING:
     from ackernav.interop.ros2.node import RosBridge
-    from ackernav.robot.interface import Robot
+    from ackernav.robot.interface import Observation, Robot
 
 __all__ = ["MissionNode", "RosSink", "main", "parse_park_request"]
 
 
 class RosSink:
     """The RunSink interface of the missions, publishing what the ROS graph needs: /plan
-    (each new plan), /amcl_pose and map -> odom (each tick); the rest is not republished."""
+    (each new plan), /amcl_pose and map -> odom (each tick); the rest is not republished.
+
+    /amcl_pose is the pose the navigator drove on (``map -> odom`` of the tick composed with
+    odometry: AMCL's pose, scan-refined and smoothed where the mission refines it) with the
+    pose source's covariance: AMCL's last estimate when the mission reports its pose source
+    through :meth:`navigation`, zeros before that (and for odometry, whose covariance is
+    zero)."""
 
     def __init__(self, bridge: RosBridge) -> None:
         self.bridge = bridge
         self._path: Any = None
+        self.covariance = np.zeros((3, 3))
         self.counts = {"plan": 0, "amcl_pose": 0, "tf": 0}
 
     def path(self, stamp_ns: int, path: Any, topic: str = "/plan") -> None:
@@ -50,10 +60,21 @@ class RosSink:
            odom_pose: NDArray[np.float64]) -> None:
         """The pose estimate on /amcl_pose and map -> odom on /tf."""
         pose = compose(np.asarray(map_to_odom, dtype=float), np.asarray(odom_pose, dtype=float))
-        self.bridge.publish_amcl_pose(pose, np.zeros((3, 3)))
+        self.bridge.publish_amcl_pose(pose, self.covariance)
         self.bridge.publish_map_to_odom(map_to_odom)
         self.counts["amcl_pose"] += 1
         self.counts["tf"] += 1
+
+    def navigation(self, stamp_ns: int, navigator: Any, pose_source: Any = None,
+                   pose: Any = None) -> None:
+        """Keep the pose source's newest covariance (its ``last`` PoseEstimate) for
+        /amcl_pose; the navigator's plans come through :meth:`path`."""
+        est = getattr(pose_source, "last", None)
+        cov = getattr(est, "covariance", None)
+        if cov is not None:
+            c = np.asarray(cov, dtype=float).reshape(3, 3)
+            if np.all(np.isfinite(c)):
+                self.covariance = c.copy()
 
     def static_tf(self, *args: Any, **kw: Any) -> None:
         """base_link -> laser_link is the user's static_transform_publisher."""
@@ -81,20 +102,16 @@ class RosSink:
 
 
 def parse_park_request(text: str, world: Any, default_side: str
-                       ) -> tuple[str, tuple[float, float, float, float, float] | None]:
-    """(side, known slot or None) of a /park string."""
+                       ) -> tuple[str, SlotSpec | None]:
+    """(side, known slot or None) of a /park string; a given slot is checked as ``park
+    --slot`` checks it (:mod:`ackernav.parking.slot_spec`)."""
     t = text.strip()
     if t in ("left", "right"):
         return t, None
     if "," in t:
-        try:
-            x, y, yaw, length, depth = (float(v) for v in t.split(","))
-        except ValueError:
-            raise ConfigError(f"/park {text!r}: expected five numbers x,y,yaw,length,depth"
-                              ) from None
-        if not all(math.isfinite(v) for v in (x, y, yaw)) or not (length > 0 and depth > 0):
-            raise ConfigError(f"/park {text!r}: finite pose and positive length and depth")
-        return default_side, (x, y, yaw, length, depth)
+        slot = parse_slot(t, "/park")
+        check_slot_geometry(world, slot, "/park")
+        return default_side, slot
     for row in world.parking_rows:
         for s in row.slots:
             if s.name == t:
@@ -127,8 +144,45 @@ class MissionNode:
             self.map = load_static_map(options.map_file)
         self.robot = robot if robot is not None else Ros2Robot(self.profile, bridge)
         self.pose = Pose2D(*options.initial_pose)
+        # (map pose, odometry pose) of the newest estimate: each tick's, or a summary's.
+        self._anchor: tuple[NDArray[np.float64], NDArray[np.float64]] | None = None
         self.sink = RosSink(bridge)
         self.summaries: list[dict[str, Any]] = []
+
+    def _odom_pose(self) -> NDArray[np.float64] | None:
+        odom = self.bridge.odom
+        return None if odom is None else np.asarray(odom.pose, dtype=float).copy()
+
+    def _on_tick(self, t: float, obs: Observation, pose: NDArray[np.float64],
+                 cmd: Any) -> None:
+        """The missions' ``on_tick``: the pose is current on every tick."""
+        p = np.asarray(pose, dtype=float).copy()
+        self._anchor = (p, np.asarray(obs.odom.pose, dtype=float).copy())
+        self.pose = Pose2D.from_array(p)
+
+    def current_pose(self) -> Pose2D:
+        """The newest estimate moved on by the odometry since (the robot's start pose for
+        the next request)."""
+        now = self._odom_pose()
+        if self._anchor is None or now is None:
+            return self.pose
+        pose, odom = self._anchor
+        return Pose2D.from_array(compose(pose, relative(odom, now)))
+
+    def _run(self, mission: Callable[[Pose2D], dict[str, Any]]) -> dict[str, Any]:
+        """``mission(start)`` from the current pose; the pose stays current if it raises."""
+        start = self.current_pose()
+        self.pose = start
+        now = self._odom_pose()
+        self._anchor = None if now is None else (start.as_array(), now)
+        try:
+            s = mission(start)
+        finally:
+            self.pose = self.current_pose()
+        self.pose = Pose2D(*s["final_pose_estimate"])
+        now = self._odom_pose()
+        self._anchor = None if now is None else (self.pose.as_array(), now)
+        return s
 
     def _stack_options(self) -> Any:
         from ackernav.config import from_mapping
@@ -145,10 +199,10 @@ class MissionNode:
         """Drive to ``goal`` (map frame) from the current estimate."""
         from ackernav.missions.live import drive
 
-        s = drive(self.robot, self.map, goal, self._stack_options(), initial_pose=self.pose,
-                  seed=self.options.seed, sink=self.sink, max_time_s=self.options.max_time_s)
-        self.pose = Pose2D(*s["final_pose_estimate"])
-        return s
+        return self._run(lambda start: drive(
+            self.robot, self.map, goal, self._stack_options(), initial_pose=start,
+            seed=self.options.seed, sink=self.sink, max_time_s=self.options.max_time_s,
+            on_tick=self._on_tick))
 
     def park(self, text: str) -> dict[str, Any]:
         """Run the parking mission of a /park request from the current estimate."""
@@ -164,17 +218,18 @@ class MissionNode:
                              pose_source=self.options.pose_source, seed=self.options.seed,
                              slot=slot, max_time_s=self.options.max_time_s,
                              search_speed_mps=min(0.4, self.options.desired_linear_vel))
-        s = park_on_robot(self.robot, req, initial_pose=self.pose, sink=self.sink)
-        self.pose = Pose2D(*s["final_pose_estimate"])
-        return s
+        return self._run(lambda start: park_on_robot(self.robot, req, initial_pose=start,
+                                                     sink=self.sink, on_tick=self._on_tick))
 
     def poll(self) -> dict[str, Any] | None:
         """Run the oldest pending request, if any; publish and return its summary. Errors
-        stop the robot (the missions do) and are reported, not raised."""
+        stop the robot (the missions do) and are reported on the status topic; ackernav's
+        errors are not raised, others are after the report."""
         goal = self.bridge.pop_goal()
         text = None if goal is not None else self.bridge.pop_park_request()
         if goal is None and text is None:
             return None
+        request = "goal" if goal is not None else f"park {text}"
         try:
             if goal is not None:
                 _, frame, xyz = goal
@@ -184,12 +239,27 @@ class MissionNode:
                 s = {"request": "goal", **self.navigate(Pose2D(*(float(v) for v in xyz)))}
             else:
                 s = {"request": f"park {text}", **self.park(str(text))}
-        except AckernavError as exc:
-            s = {"request": "goal" if goal is not None else f"park {text}", "error": str(exc)}
-            self.bridge.log(f"ackernav: {exc}", error=True)
+        except Exception as exc:
+            s = self._error_status(request, exc)
+            self.bridge.log(s["message"], error=True)
+            self.bridge.publish_status(s)
+            self.summaries.append(s)
+            if not isinstance(exc, AckernavError):
+                raise
+            return s
         self.bridge.publish_status(s)
         self.summaries.append(s)
         return s
+
+    def _error_status(self, request: str, exc: Exception) -> dict[str, Any]:
+        """The status of a request that raised: what failed, and where the next starts."""
+        p = self.current_pose()
+        return {"request": request, "outcome": "error", "error": str(exc),
+                "error_type": type(exc).__name__, "robot_stopped": True,
+                "pose_estimate": [p.x, p.y, p.yaw],
+                "message": f"ackernav: {request} failed ({type(exc).__name__}): {exc}; robot "
+                           f"stopped; the next request starts from ({p.x:.2f}, {p.y:.2f}, "
+                           f"{math.degrees(p.yaw):.0f} deg)"}
 
     def spin(self, idle_s: float = 0.1) -> None:
         """Serve requests until interrupted."""

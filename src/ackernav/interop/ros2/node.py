@@ -7,7 +7,9 @@ requests on /park. Messages cross as CDR bytes and are converted by
 The laser frame is checked, not guessed: scans must come in ``laser_frame_id`` (urg_node's
 ``laser_frame_id:=laser_link``), and a ``base_link -> laser_link`` transform on tf must match
 the profile's ``laser_mount`` (ackernav places the scan with the profile's mount); a mismatch
-is a :class:`LaserFrameError` raised by the next ``scans_since``, so the robot stops.
+is a :class:`LaserFrameError` raised by every ``scans_since``, so the robot stops, until a
+scan in the right frame (frame error) or a matching transform (mount error) arrives: fixing
+urg_node's parameter or republishing the static transform clears it, no node restart.
 """
 
 from __future__ import annotations
@@ -45,6 +47,7 @@ _TYPES = {
                   "PoseWithCovarianceStamped"),
     "goal": ("geometry_msgs/msg/PoseStamped", "geometry_msgs.msg", "PoseStamped"),
     "park": ("std_msgs/msg/String", "std_msgs.msg", "String"),
+    "status": ("std_msgs/msg/String", "std_msgs.msg", "String"),
 }
 
 
@@ -95,6 +98,7 @@ class RosBridge:
         self.goals: deque[tuple[int, str, Any]] = deque(maxlen=10)
         self.park_requests: deque[str] = deque(maxlen=10)
         self.error: AckernavError | None = None
+        self._error_kind = ""
         sub = self._node.create_subscription
         latched = QoSProfile(depth=10, durability=DurabilityPolicy.TRANSIENT_LOCAL)
         sub(self._cls["scan"], o.scan_topic, self._on("scan", self._scan), 10)
@@ -108,7 +112,7 @@ class RosBridge:
                       "plan": pub(self._cls["plan"], o.plan_topic, 1),
                       "amcl_pose": pub(self._cls["amcl_pose"], o.amcl_pose_topic, 10),
                       "tf": pub(self._cls["tf"], o.tf_topic, 10),
-                      "status": pub(self._cls["park"], o.status_topic, 10)}
+                      "status": pub(self._cls["status"], o.status_topic, 10)}
         self._executor = rclpy.executors.SingleThreadedExecutor()
         self._executor.add_node(self._node)
         self._thread = threading.Thread(target=self._executor.spin, daemon=True)
@@ -123,25 +127,31 @@ class RosBridge:
         return callback
 
     def _publish(self, key: str, msg: Any) -> None:
-        raw = m.typestore().serialize_cdr(msg, _TYPES["park" if key == "status" else key][0])
-        cls = self._cls["park" if key == "status" else key]
-        self._pubs[key].publish(self._deser(bytes(raw), cls))
+        raw = m.typestore().serialize_cdr(msg, _TYPES[key][0])
+        self._pubs[key].publish(self._deser(bytes(raw), self._cls[key]))
 
-    def _fail(self, error: AckernavError) -> None:
+    def _fail(self, error: AckernavError, kind: str) -> None:
         if self.error is None:
-            self.error = error
+            self.error, self._error_kind = error, kind
             self._node.get_logger().error(str(error))
+
+    def _clear(self, kind: str) -> None:
+        """A good scan frame (``kind`` "frame") or mount ("mount") clears that error."""
+        if self.error is not None and self._error_kind == kind:
+            self._node.get_logger().info(f"ackernav: cleared: {self.error}")
+            self.error, self._error_kind = None, ""
 
     def _scan(self, msg: Any) -> None:
         scan = m.laser_scan_from_msg(msg)
-        want = self.options.laser_frame_id
+        want = self.options.laser_frame_id.lstrip("/")
         with self._lock:
-            if scan.frame_id != want:
+            if scan.frame_id.lstrip("/") != want:
                 self._fail(LaserFrameError(
                     f"scan on '{self.options.scan_topic}' is in frame '{scan.frame_id}', not "
                     f"'{want}': start urg_node with -p laser_frame_id:={want} (or set "
-                    "laser_frame_id in the parameters)"))
+                    "laser_frame_id in the parameters)"), "frame")
                 return
+            self._clear("frame")
             self.scans.append(scan)
 
     def _odom(self, msg: Any) -> None:
@@ -150,11 +160,12 @@ class RosBridge:
             self.odom = m.odometry_from_msg(msg, wheelbase)
 
     def _tf(self, msg: Any) -> None:
+        o = self.options
+        mount_key = (o.base_frame_id.lstrip("/"), o.laser_frame_id.lstrip("/"))
         with self._lock:
             for t in m.tf_from_msg(msg):
                 self.transforms[(t.frame_id, t.child_frame_id)] = t
-                if (t.frame_id, t.child_frame_id) == (self.options.base_frame_id,
-                                                      self.options.laser_frame_id):
+                if (t.frame_id.lstrip("/"), t.child_frame_id.lstrip("/")) == mount_key:
                     self._check_mount(t)
 
     def _check_mount(self, t: m.Transform) -> None:
@@ -164,12 +175,14 @@ class RosBridge:
         o = self.options
         off = math.hypot(t.x - mount.x_m, t.y - mount.y_m)
         dyaw = abs(float(wrap_angle(t.yaw - mount.yaw_rad)))
-        if off > o.mount_tolerance_m or dyaw > o.mount_tolerance_rad:
+        if off <= o.mount_tolerance_m and dyaw <= o.mount_tolerance_rad:
+            self._clear("mount")
+        else:
             self._fail(LaserFrameError(
                 f"tf {t.frame_id} -> {t.child_frame_id} is ({t.x:.3f}, {t.y:.3f}, yaw "
                 f"{t.yaw:.3f}) but the profile's laser_mount is ({mount.x_m:.3f}, "
                 f"{mount.y_m:.3f}, yaw {mount.yaw_rad:.3f}): fix the static transform or the "
-                "profile (ackernav places scans with the profile's mount)"))
+                "profile (ackernav places scans with the profile's mount)"), "mount")
 
     def _goal(self, msg: Any) -> None:
         with self._lock:

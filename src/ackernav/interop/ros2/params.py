@@ -48,7 +48,8 @@ class Ros2Options:
 
 @dataclass(frozen=True)
 class MissionNodeOptions:
-    """What the node drives with: profile, map, start, pose source, controller, limits."""
+    """What the node drives with: profile, map, start, pose source, controller, limits.
+    There is no default map: exactly one of ``scene`` and ``map_file`` must be given."""
 
     profile: str = opt("hunter2", doc="profile name or YAML")
     scene: str = opt("", doc="built-in scene or scene file (map, parking rows, aisle goal)")
@@ -65,8 +66,14 @@ class MissionNodeOptions:
     seed: int = opt(0, ge=0)
 
     def __post_init__(self) -> None:
-        if bool(self.scene) == bool(self.map_file):
-            raise ConfigError("give exactly one of scene and map_file")
+        if not self.scene and not self.map_file:
+            raise ConfigError("give exactly one of scene and map_file: neither is set; set "
+                              "scene (a built-in scene or scene file, needed for /park) or "
+                              "map_file (a Nav2 map YAML, goals only)")
+        if self.scene and self.map_file:
+            raise ConfigError(f"give exactly one of scene and map_file: both are set (scene "
+                              f"{self.scene!r}, map_file {self.map_file!r}); keep scene to "
+                              "park, or map_file to drive goals on a Nav2 map")
         if not all(math.isfinite(v) for v in self.initial_pose):
             raise ConfigError(f"initial_pose: values must be finite, got {self.initial_pose}")
 

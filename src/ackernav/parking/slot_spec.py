@@ -1,0 +1,54 @@
+"""A parking slot given by hand, ``x,y,yaw,length,depth`` (map frame; yaw along the row in
+the driving direction): parsed and checked against a scene, shared by ``ackernav park`` /
+``unpark --slot`` and the ROS 2 node's /park requests."""
+
+from __future__ import annotations
+
+import math
+from typing import TYPE_CHECKING
+
+from ackernav.errors import ConfigError
+
+if TYPE_CHECKING:
+    from ackernav.world.model import World
+
+__all__ = ["SlotSpec", "check_slot_geometry", "parse_slot"]
+
+SlotSpec = tuple[float, float, float, float, float]
+"""(x_m, y_m, yaw_rad, length_m, depth_m) of a slot's centre and size."""
+
+
+def parse_slot(text: str, what: str = "--slot") -> SlotSpec:
+    """``x,y,yaw,length,depth`` (m, m, rad, m, m): five finite numbers, positive sizes;
+    anything else is a ConfigError naming ``what``."""
+    parts = text.split(",")
+    try:
+        vals = [float(v) for v in parts]
+    except ValueError:
+        raise ConfigError(f"{what}: expected five numbers x,y,yaw,length,depth, got "
+                          f"{text!r}") from None
+    if len(vals) != 5 or not all(math.isfinite(v) for v in vals):
+        raise ConfigError(f"{what}: expected five finite numbers x,y,yaw,length,depth, got "
+                          f"{text!r}")
+    if vals[3] <= 0 or vals[4] <= 0:
+        raise ConfigError(f"{what}: length and depth must be positive, got {vals[3]}, {vals[4]}")
+    return vals[0], vals[1], vals[2], vals[3], vals[4]
+
+
+def check_slot_geometry(world: World, slot: SlotSpec, what: str = "--slot") -> None:
+    """A given slot must overlap no wall, kerb or separator of ``world`` (parked cars and
+    boxes standing in it make it occupied, not invalid); ConfigError otherwise."""
+    from shapely.geometry import Polygon
+
+    x, y, yaw, length, depth = slot
+    c, s = math.cos(yaw), math.sin(yaw)
+    corners = [(x + c * u - s * v, y + s * u + c * v)
+               for u, v in ((-length / 2, -depth / 2), (length / 2, -depth / 2),
+                            (length / 2, depth / 2), (-length / 2, depth / 2))]
+    poly = Polygon(corners)
+    for ob in world.obstacles:
+        if ob.is_circle or ob.kind in ("parked", "box"):
+            continue
+        if ob.geometry.intersection(poly).area > 1e-6:
+            raise ConfigError(f"{what}: the slot {length:.2f} x {depth:.2f} m at ({x:.2f}, "
+                              f"{y:.2f}) overlaps {ob.kind} {ob.name!r} of {world.name}")
