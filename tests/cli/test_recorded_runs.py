@@ -53,12 +53,15 @@ def test_navigate_bag_has_amcl_pose_local_plan_and_events(aisle_bag: Path) -> No
             assert abs(m.pose.pose.position.y - 4.3) < 0.4   # along the aisle
         assert 21.9 <= amcl[-1][1].pose.pose.position.x <= 23.0  # last update near the goal
         feet = {t: m for t, m in bag.messages("/footprint")}
+        lengths = []
         for t, path in list(bag.messages("/local_plan"))[::50]:
             xy = np.array([(p.pose.position.x, p.pose.position.y) for p in path.poses])
             assert path.header.frame_id == "map" and len(xy) >= 2
-            assert 0.3 <= float(np.hypot(*np.diff(xy, axis=0).T).sum()) <= 1.0  # lookahead
+            lengths.append(float(np.hypot(*np.diff(xy, axis=0).T).sum()))
+            assert lengths[-1] <= 1.0  # at most the lookahead (shorter near the goal)
             outline = np.array([(p.x, p.y) for p in feet[t].polygon.points])
             assert np.hypot(*(xy[0] - outline.mean(axis=0))) < 1.5
+        assert float(np.median(lengths)) >= 0.5  # a lookahead's worth while under way
         _, events = list(bag.messages("/events"))[-1]
         assert [m.text for m in events.markers][:1] == ["start"]
 

@@ -61,7 +61,8 @@ def _check_goal(grid: OccupancyGrid, goal: Pose2D, what: str) -> None:
 
 def record_tick(sink: Any, obs: Observation, pose: NDArray[np.float64],
                 cmd: Twist | SteerCommand, parts: NavParts, profile: Any) -> None:
-    """One tick to a RunSink: scans, odom, tf, cmd_vel, footprint, map, costmaps, plan. The
+    """One tick to a RunSink: scans, odom, tf, cmd_vel, footprint, map, costmaps, plan,
+    local plan, AMCL pose and events. The
     ``map -> odom`` on /tf is the one the navigator drove on: ``parts.nav_pose``'s, or the
     pose source's where ``nav_pose`` is None."""
     ns = obs.stamp_ns
@@ -82,6 +83,7 @@ def record_tick(sink: Any, obs: Observation, pose: NDArray[np.float64],
     sink.costmap(ns, nav.global_costmap.costmap, "/global_costmap/costmap")
     if nav.path is not None:
         sink.path(ns, nav.path, "/plan")
+    sink.navigation(ns, nav, parts.pose_source, pose)  # /local_plan, /amcl_pose, /events
 
 
 def drive(robot: Robot, world_or_map: World | OccupancyGrid | str | Path, goal: Pose2D,

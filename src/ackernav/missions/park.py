@@ -246,7 +246,6 @@ def _record(sink: Any, obs: Any, pose_map: NDArray[np.float64], cmd: Twist | Ste
                                                                     s.pose.as_array())))
               for s in slots]
     sink.slots(obs.stamp_ns, in_map)
-    sink.navigation(obs.stamp_ns, stack.navigator, stack.pose_source, pose_map)
     announced = stack.extras.setdefault("recorded_slot_stamps", set())
     for s in in_map:  # one /events marker per newly reported slot
         if (s.side, s.stamp_ns) not in announced:
