@@ -109,6 +109,19 @@ def test_detect_slots_replays_the_bag(aisle_bag: Path, capsys: pytest.CaptureFix
         first["pose_map"][:2], abs=0.02)
 
 
+@pytest.mark.parametrize("period_s", ["0.1", "0.025"])
+def test_detect_slots_on_the_bag_does_not_depend_on_the_scan_rate(
+        aisle_bag: Path, period_s: str, capsys: pytest.CaptureFixture[str]) -> None:
+    # Every 40 Hz scan (0.025 s) or one in four: the same 12 free slots, none false.
+    assert main(["detect-slots", "public_parking", "--bag", str(aisle_bag), "--scan-period-s",
+                 period_s, "--json"]) == 0
+    s = _json(capsys)
+    assert s["reported"] == 12 and s["matched_free_slots"] == 12
+    assert s["false_slots"] == 0 and s["missed_slots"] == []
+    for r in s["slots"]:
+        assert r["length_m"] == pytest.approx(2.125, abs=0.15)
+
+
 def test_detect_slots_thesis_detector_on_the_bag(aisle_bag: Path,
                                                  capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["detect-slots", "public_parking", "--bag", str(aisle_bag), "--side", "right",

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ackernav.parking._kernels import accumulate_hits, cell_means_near
+from ackernav.parking._kernels import accumulate_hits, aligned_cells, cell_means_near
 
 
 def _grid(nx: int, ny: int) -> tuple[np.ndarray, ...]:
@@ -54,3 +54,22 @@ def test_cell_means_near_matches_numpy() -> None:
     assert len(ref) > 10
     np.testing.assert_array_equal(got, ref)
     assert cell_means_near(hits, xs, ys, 0, 0, 0, 5, 0.0, 0.0, 1.0, 1).shape == (0, 2)
+
+
+def test_aligned_cells_match_fancy_indexing() -> None:
+    rng = np.random.default_rng(5)
+    nx, ny = 10, 8
+    hits = rng.integers(0, 50, (nx, ny)).astype(np.uint16)
+    xs = rng.normal(size=(nx, ny)).astype(np.float32)
+    ys = rng.normal(size=(nx, ny)).astype(np.float32)
+    base = rng.integers(-2, ny + 2, nx).astype(np.int64)  # some windows run off the grid
+    h, y, x = aligned_cells(hits, xs, ys, base, -2, 3, 1, nx - 2)
+    cols = base[:, None] + np.arange(-2, 3)[None, :]
+    inside = (cols >= 0) & (cols < ny)
+    inside[[0, nx - 2, nx - 1]] = False  # columns outside [1, nx - 2)
+    rows = np.arange(nx)[:, None]
+    cc = np.clip(cols, 0, ny - 1)
+    assert h.shape == (nx, 5) and h.dtype == np.uint16
+    np.testing.assert_array_equal(h, np.where(inside, hits[rows, cc], 0))
+    np.testing.assert_array_equal(y, np.where(inside, ys[rows, cc], 0.0))
+    np.testing.assert_array_equal(x, np.where(inside, xs[rows, cc], 0.0))

@@ -131,8 +131,44 @@ def test_lone_hits_do_not_block() -> None:
     # Hits in front of the kerb per column: one hit with empty neighbours is range noise;
     # two hits, or one next to a hit column (an obstacle's edge), block.
     hits = np.array([0, 1, 0, 0, 2, 0, 1, 3, 5, 1, 0, 1], dtype=np.int64)
-    assert np.flatnonzero(_blocked(hits)).tolist() == [4, 6, 7, 8, 9]
-    assert not _blocked(np.zeros(3, dtype=np.int64)).any()
+    none = np.zeros_like(hits)
+    assert np.flatnonzero(_blocked(hits, none, 0.05)).tolist() == [4, 6, 7, 8, 9]
+    assert not _blocked(np.zeros(3, dtype=np.int64), np.zeros(3, dtype=np.int64), 0.05).any()
+
+
+def test_blocking_needs_a_fraction_of_the_column_hits() -> None:
+    # Range noise is a fixed fraction of the beams that reached the kerb, however many scans
+    # were fed: 3 hits in front of 400 on the kerb do not block, 3 in front of 20 do, and so
+    # does an obstacle that hides the kerb.
+    front = np.array([3, 3, 0, 3, 3, 0, 30, 40], dtype=np.int64)
+    kerb = np.array([400, 400, 400, 20, 20, 400, 0, 500], dtype=np.int64)
+    assert np.flatnonzero(_blocked(front, kerb, 0.05)).tolist() == [3, 4, 6, 7]
+    # Feeding twice the scans changes nothing.
+    assert _blocked(2 * front, 2 * kerb, 0.05).tolist() == _blocked(front, kerb, 0.05).tolist()
+
+
+def test_front_cells_follow_a_kerb_that_drifts_across_cells() -> None:
+    # A kerb line 0.4 deg off the row frame moves four cells over 12 m; its range noise
+    # (sigma 1 cm) would spill into the first front cell where it has moved towards the
+    # track. Aligned on the local kerb line, the kerb stays at offset 0 and the front empty.
+    det = ScanGapsDetector(sides=("left",))
+    o = det.options
+    rng = np.random.default_rng(3)
+    x = rng.uniform(0.0, 12.0, 200_000)
+    y = 2.5 + math.tan(math.radians(0.4)) * x + rng.normal(0.0, 0.01, x.size)
+    ix = np.floor((x + o.behind_m) / o.cell_m).astype(np.int64)
+    iy = np.floor((y + o.max_lateral_m) / o.cell_m).astype(np.int64)
+    np.add.at(det._hits, (ix, iy), 1)
+    np.add.at(det._ysum, (ix, iy), y.astype(np.float32))
+    det._cols_hit = [int(ix.min()), int(ix.max()) + 1]
+    k = int(np.argmax(det._hits.sum(axis=0)))
+    raw_front = int(det._hits[:, k - 40:k - 2].sum())
+    hits, ysum, _ = det._aligned(k, -40, 3)
+    assert raw_front > 2000
+    assert int(hits[:, :38].sum()) == 0
+    assert int(hits.sum()) >= x.size - 5  # all but 4-sigma outliers behind the kerb
+    got = ysum.sum(axis=1, dtype=np.float64)
+    assert got.sum() == pytest.approx(float(y.sum()), rel=1e-4)
 
 
 def test_incremental_kerb_summaries_match_the_hit_grid(first_occupied_drive: Drive) -> None:

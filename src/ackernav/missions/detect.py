@@ -100,8 +100,8 @@ def detect_in_records(scans: Sequence[LaserScan], odometry: Sequence[Odometry],
                       on_scan: Callable[[int], None] | None = None) -> SlotReplay:
     """Feed ``scans`` (odometry interpolated at their stamps; scans outside its span are
     skipped) to ``detector``, at most one per ``scan_period_s`` as the live search feeds it
-    at the 20 Hz controller rate (0: every scan; the detector's any-hit blocking test is
-    tuned to that rate); ``map_to_odom`` is ``(stamp_ns, x/y/yaw)`` pairs in time order."""
+    at the 20 Hz controller rate (0: every scan; the result does not depend on it);
+    ``map_to_odom`` is ``(stamp_ns, x/y/yaw)`` pairs in time order."""
     if not (math.isfinite(scan_period_s) and scan_period_s >= 0):
         raise ConfigError(f"scan_period_s: must be >= 0, got {scan_period_s}")
     mount = np.asarray(laser_mount, dtype=float).reshape(3)

@@ -1,5 +1,5 @@
-"""Numba kernels of the scan-gaps detector: binning hits into its row grid and reading the
-fine hit memory back around a point.
+"""Numba kernels of the scan-gaps detector: binning hits into its row grid, reading the
+fine hit memory back around a point, and gathering cells aligned on the local kerb line.
 
 The grid is ``(nx, ny)``: x along the row, y across; per cell a hit count and the sums of
 the hits' row-frame x and y (float32, added in the order given, as ``numpy.add.at`` does).
@@ -11,7 +11,7 @@ import numpy as np
 from numba import njit
 from numpy.typing import NDArray
 
-__all__ = ["accumulate_hits", "cell_means_near"]
+__all__ = ["accumulate_hits", "aligned_cells", "cell_means_near"]
 
 
 @njit(cache=True)
@@ -68,3 +68,26 @@ def cell_means_near(hits: NDArray[np.uint16], xsum: NDArray[np.float32],
                     out[m, 1] = py
                     m += 1
     return out[:m]
+
+
+@njit(cache=True)
+def aligned_cells(hits: NDArray[np.uint16], xsum: NDArray[np.float32],
+                  ysum: NDArray[np.float32], base: NDArray[np.int64], t0: int, t1: int,
+                  i0: int, i1: int
+                  ) -> tuple[NDArray[np.uint16], NDArray[np.float32], NDArray[np.float32]]:
+    """Per column ``i`` in ``[i0, i1)``, the cells ``base[i] + t0 .. base[i] + t1 - 1`` of the
+    grid (hits, y sums, x sums; zero off the grid and in the other columns), as
+    ``(nx, t1 - t0)`` arrays."""
+    nx, ny = hits.shape
+    m = t1 - t0
+    h = np.zeros((nx, m), np.uint16)
+    ys = np.zeros((nx, m), np.float32)
+    xs = np.zeros((nx, m), np.float32)
+    for i in range(max(i0, 0), min(i1, nx)):
+        for t in range(m):
+            j = base[i] + t0 + t
+            if 0 <= j < ny:
+                h[i, t] = hits[i, j]
+                ys[i, t] = ysum[i, j]
+                xs[i, t] = xsum[i, j]
+    return h, ys, xs

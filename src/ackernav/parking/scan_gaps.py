@@ -4,11 +4,17 @@ While the robot drives along the row, every scan's hits are binned (2 cm cells) 
 aligned with the row (found once from the first scan: the heading within +-10 deg that makes
 the kerb's lateral histogram sharpest). Per side:
 
-1. the kerb is the strongest lateral peak at least ``min_kerb_distance_m`` from the track;
-2. a cell column along the row is *blocked* if any hit lies between ``kerb_band_m`` and
-   ``max_depth_m`` in front of the kerb (separators, parked objects, pillars; a lone hit,
-   one in a column whose neighbours have none, is range noise off the kerb and blocks
-   nothing), and *seen free* if the kerb itself was hit there (the laser looked through);
+1. the kerb is the strongest lateral peak at least ``min_kerb_distance_m`` from the track,
+   followed along the row within ``kerb_track_cells`` (a row frame a fraction of a degree
+   off, or odometry drift, moves it a few cells over a drive): every column's cells are
+   taken relative to its local kerb line, so the kerb's range noise stays in the kerb band;
+2. a cell column along the row is *blocked* if hits lie between ``kerb_band_m`` and
+   ``max_depth_m`` in front of the kerb (separators, parked objects, pillars) and make at
+   least ``min_block_fraction`` of the column's hits in front of and on the kerb (every
+   beam that reached the kerb looked through the front: range noise off the kerb line is
+   a fixed small fraction of those, however many scans are fed; an obstacle hides the
+   kerb); a lone hit, one in a column whose neighbours have none, blocks nothing either. A
+   column is *seen free* if the kerb itself was hit there (the laser looked through);
 3. a slot is a run of seen-free, unblocked columns bounded by blocked columns at both ends;
    its depth comes from the obstacles that bound it (their far face if they touch the kerb,
    like separators, else their near face, like pillars), its pose from a line fit of the kerb
@@ -30,11 +36,13 @@ from numpy.typing import NDArray
 
 from ackernav.config import opt
 from ackernav.geometry.se2 import Pose2D, compose, transform_points
-from ackernav.parking._kernels import accumulate_hits, cell_means_near
+from ackernav.parking._kernels import accumulate_hits, aligned_cells, cell_means_near
 from ackernav.parking.detection import DetectedSlot, Side
 from ackernav.robot.interface import LaserScan
 
 __all__ = ["MIN_PARKABLE_LENGTH_M", "ScanGapsDetector", "ScanGapsOptions"]
+
+_Cells = NDArray[np.uint16]
 
 #: The acceptance length: the shortest slot the planned manoeuvre parks the Hunter in,
 #: measured by ``ackernav experiments parking --sweep --trials 5`` (slots 1.0 m deep between
@@ -69,6 +77,10 @@ class ScanGapsOptions:
     kerb_min_length_m: float = opt(1.5, gt=0.0, le=100.0)
     frame_after_m: float = opt(1.5, ge=0.0, le=20.0)
     max_face_shift_m: float = opt(0.05, ge=0.0, le=0.5)
+    min_block_fraction: float = opt(0.05, gt=0.0, le=1.0)
+    kerb_track_cells: int = opt(3, ge=0, le=20)
+    kerb_track_m: float = opt(1.0, gt=0.0, le=20.0)
+    kerb_track_min_hits: int = opt(20, ge=1, le=100000)
 
 
 class ScanGapsDetector:
@@ -96,6 +108,7 @@ class ScanGapsDetector:
         self._lat_hits = np.zeros(self._ny, dtype=np.int64)
         self._mount = np.array([o.laser_x_m, o.laser_y_m, o.laser_yaw_rad])
         self._scans = 0
+        self._cols_hit = [self._nx, 0]  # the range of columns with hits, [first, last + 1)
         self._pending: list[NDArray[np.float64]] = []
         self._first: NDArray[np.float64] | None = None
 
@@ -110,6 +123,7 @@ class ScanGapsDetector:
         self._seen3[:] = False
         self._seen3_cols[:] = 0
         self._lat_hits[:] = 0
+        self._cols_hit = [self._nx, 0]
         self.reported = []
 
     @property
@@ -174,6 +188,9 @@ class ScanGapsDetector:
         ix = np.floor((rp[:, 0] + o.behind_m) / o.cell_m).astype(np.int64)
         iy = np.floor((rp[:, 1] + o.max_lateral_m) / o.cell_m).astype(np.int64)
         ok = (ix >= 0) & (ix < self._nx) & (iy >= 0) & (iy < self._ny)
+        if ok.any():
+            self._cols_hit = [min(self._cols_hit[0], int(ix[ok].min())),
+                              max(self._cols_hit[1], int(ix[ok].max()) + 1)]
         accumulate_hits(self._hits, self._xsum, self._ysum, self._seen3, self._seen3_cols,
                         self._lat_hits, ix[ok], iy[ok], rp[ok, 0].astype(np.float32),
                         rp[ok, 1].astype(np.float32))
@@ -254,14 +271,19 @@ class ScanGapsDetector:
         sgn = 1 if side == "left" else -1
         band = max(1, round(o.kerb_band_m / o.cell_m))
         depth_cells = round(o.max_depth_m / o.cell_m)
+        # The side's cells with every column shifted onto the local kerb line (a row frame
+        # a fraction of a degree off, or odometry drift, moves the kerb a few cells along the
+        # row; its range noise would otherwise spill into the front cells).
+        t0, t1 = (-depth_cells, band + 1) if sgn > 0 else (-band, depth_cells + 1)
+        hits, ysum, xsum = self._aligned(k, t0, t1)
+        k = -t0  # the kerb's index in the aligned cells
         # Index ranges in front of the kerb (towards the track) and on the kerb itself.
-        j0 = max(k - depth_cells, 0) if sgn > 0 else k + band + 1  # first front index
-        if sgn > 0:
-            front = self._hits[:, j0:max(k - band, 0)]
-        else:
-            front = self._hits[:, j0:k + depth_cells + 1]
-        kerb = self._hits[:, max(k - band, 0):k + band + 1].sum(axis=1) > 0
-        blocked = _blocked(front.sum(axis=1))
+        j0 = 0 if sgn > 0 else k + band + 1  # first front index
+        front = hits[:, :k - band] if sgn > 0 else hits[:, j0:]
+        kerb_hits = hits[:, k - band:k + band + 1].sum(axis=1, dtype=np.int64)
+        kerb = kerb_hits > 0
+        blocked = _blocked(front.sum(axis=1, dtype=np.int64), kerb_hits,
+                           o.min_block_fraction)
         seen = _bridge(kerb & ~blocked, o.bridge_cells) & ~blocked
         slots = []
         for a, b in _runs(seen):
@@ -272,8 +294,10 @@ class ScanGapsDetector:
             length = (b - a) * o.cell_m
             if length + 2 * o.max_face_shift_m < min_length_m:
                 continue
-            (d0, f0, y0, x0), (d1, f1, y1, x1) = (self._end_depth(front, j0, a - 1, sgn, -1),
-                                                  self._end_depth(front, j0, b, sgn, +1))
+            cells = (hits, ysum, xsum)
+            (d0, f0, y0, x0), (d1, f1, y1, x1) = (
+                self._end_depth(cells, front, j0, a - 1, sgn, -1),
+                self._end_depth(cells, front, j0, b, sgn, +1))
             # The ends to a fraction of a cell (range noise blocks a cell or two in front of
             # each face), within ``max_face_shift_m`` of the cell edges.
             xa, xb = a * o.cell_m - o.behind_m, b * o.cell_m - o.behind_m
@@ -285,19 +309,47 @@ class ScanGapsDetector:
             depth = min(d0, d1)
             if length < min_length_m or depth < o.min_depth_m:
                 continue
-            slot = self._slot(side, sgn, k, a, b, depth, length, stamp_ns,
+            slot = self._slot(cells, side, sgn, k, a, b, depth, length, stamp_ns,
                               ((xa, y0), (xb, y1)))
             slots.append(replace(slot, front_m=max(f0, f1, depth)))
         return slots
 
-    def _end_depth(self, front: NDArray[np.uint16], j0: int, i: int, sgn: int, step: int
+    def _aligned(self, k: int, t0: int, t1: int) -> tuple[_Cells, NDArray[np.float32],
+                                                          NDArray[np.float32]]:
+        """Hits, y sums and x sums of lateral offsets ``t0 .. t1 - 1`` from the local kerb
+        line of every column (zero off the grid); the kerb line is the densest of the bins
+        within ``kerb_track_cells`` of ``k`` over ``kerb_track_m`` of row about the column
+        (the nearest such column's where the kerb is hidden or unseen)."""
+        o = self.options
+        r = o.kerb_track_cells
+        lo, hi = max(k - r, 0), min(k + r + 1, self._ny)
+        near = self._hits[:, lo:hi].astype(np.int64)
+        w = max(1, round(o.kerb_track_m / (2 * o.cell_m)))
+        c = np.concatenate([np.zeros((1, hi - lo), np.int64), np.cumsum(near, axis=0)])
+        idx = np.arange(self._nx)
+        win = c[np.minimum(idx + w + 1, self._nx)] - c[np.maximum(idx - w, 0)]
+        shift = np.zeros(self._nx, dtype=np.int64)
+        ok = np.flatnonzero(win.sum(axis=1) >= o.kerb_track_min_hits)
+        if ok.size:
+            peak = lo + np.argmax(win[ok], axis=1) - k
+            nearest = np.clip(np.searchsorted(ok, idx), 0, ok.size - 1)
+            left = np.clip(nearest - 1, 0, ok.size - 1)
+            use_left = np.abs(ok[left] - idx) < np.abs(ok[nearest] - idx)
+            shift = peak[np.where(use_left, left, nearest)]
+        h, y, x = aligned_cells(self._hits, self._xsum, self._ysum, k + shift, t0, t1,
+                                *self._cols_hit)
+        return h, y, x
+
+    def _end_depth(self, cells: tuple[_Cells, NDArray[np.float32], NDArray[np.float32]],
+                   front: _Cells, j0: int, i: int, sgn: int, step: int
                    ) -> tuple[float, float, float, float]:
         """(depth offered, reach towards the aisle, row-frame y of the face that sets the
         depth, row-frame x of the face towards the run or NaN) of the obstacle bounding a
         run at column ``i``: its far face if it touches the kerb (a separator), else its
         near face (a pillar); the reach is its far face either way. ``front`` starts at
-        lateral index ``j0`` of the grid."""
+        lateral index ``j0`` of the aligned ``cells`` (hits, y sums, x sums)."""
         o = self.options
+        all_hits, all_ysum, all_xsum = cells
         # The obstacle's columns: from ``i`` outwards while hit, at most 0.6 m.
         reach = round(0.6 / o.cell_m)
         lo, hi = (i, min(i + reach, front.shape[0])) if step > 0 else (max(i - reach + 1, 0),
@@ -324,8 +376,8 @@ class ScanGapsDetector:
         peak = max(window, key=lambda j: int(profile[j]))
         js = [j for j in (peak - 1, peak, peak + 1) if 0 <= j < n and profile[j] > 0]
         cols = slice(lo, lo + n_cols) if step > 0 else slice(hi - n_cols, hi)
-        hits = self._hits[cols][:, [j0 + j for j in js]]
-        ysum = self._ysum[cols][:, [j0 + j for j in js]]
+        hits = all_hits[cols][:, [j0 + j for j in js]]
+        ysum = all_ysum[cols][:, [j0 + j for j in js]]
         face_y = float(ysum.sum() / max(float(hits.sum()), 1.0))
         # The face along the row: the mean hit position in the two columns next to the run
         # (4 cm: a separator's other face, 5 cm behind, stays out), over the obstacle's side
@@ -334,18 +386,19 @@ class ScanGapsDetector:
         rows = [j0 + int(j) for j in occ if abs(int(j) - far_j) >= 3]
         m = min(2, n_cols)
         near_cols = slice(lo, lo + m) if step > 0 else slice(hi - m, hi)
-        sh = self._hits[near_cols][:, rows]
-        face_x = (float(self._xsum[near_cols][:, rows].sum() / float(sh.sum()))
+        sh = all_hits[near_cols][:, rows]
+        face_x = (float(all_xsum[near_cols][:, rows].sum() / float(sh.sum()))
                   if rows and sh.sum() > 0 else math.nan)
         return (far if use_far else near), far, face_y, face_x
 
-    def _slot(self, side: Side, sgn: int, k: int, a: int, b: int, depth: float, length: float,
+    def _slot(self, cells: tuple[_Cells, NDArray[np.float32], NDArray[np.float32]],
+              side: Side, sgn: int, k: int, a: int, b: int, depth: float, length: float,
               stamp_ns: int, faces: tuple[tuple[float, float], ...] = ()) -> DetectedSlot:
         o = self.options
         # Line fit of the kerb hits inside the run: lateral = c0 + c1 * x.
         band = max(1, round(o.kerb_band_m / o.cell_m))
-        sub = self._hits[a:b, max(k - band, 0):k + band + 1]
-        ysub = self._ysum[a:b, max(k - band, 0):k + band + 1]
+        sub = cells[0][a:b, max(k - band, 0):k + band + 1]
+        ysub = cells[1][a:b, max(k - band, 0):k + band + 1]
         ii, jj = np.nonzero(sub)
         x = (a + ii + 0.5) * o.cell_m - o.behind_m
         w = sub[ii, jj].astype(np.float64)
@@ -375,15 +428,19 @@ class ScanGapsDetector:
                             sigma=sigma, detector=self.name)
 
 
-def _blocked(front_hits: NDArray[np.integer[Any]]) -> NDArray[np.bool_]:
-    """Columns with a hit in front of the kerb, less lone hits: one hit in a column whose
-    neighbours have none is range noise (a wall hit a few sigma off the kerb line), not an
-    obstacle, which the scans at 40 Hz hit many times over a few columns."""
-    hit = front_hits > 0
+def _blocked(front_hits: NDArray[np.integer[Any]], kerb_hits: NDArray[np.integer[Any]],
+             min_fraction: float) -> NDArray[np.bool_]:
+    """Columns whose hits in front of the kerb are at least ``min_fraction`` of their hits in
+    front and on the kerb (range noise, a wall hit a few sigma off the kerb line, is a small
+    fraction at any scan rate; an obstacle hides the kerb), less lone hits (one hit in a
+    column whose neighbours have none)."""
+    front = np.asarray(front_hits, dtype=np.int64)
+    hit = front > 0
     near = np.zeros_like(hit)
     near[1:] |= hit[:-1]
     near[:-1] |= hit[1:]
-    return np.asarray(hit & ((front_hits > 1) | near), dtype=bool)
+    dense = front >= min_fraction * (front + np.asarray(kerb_hits, dtype=np.int64))
+    return np.asarray(hit & ((front > 1) | near) & dense, dtype=bool)
 
 
 def _runs(mask: NDArray[np.bool_]) -> list[tuple[int, int]]:
