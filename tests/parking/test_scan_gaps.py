@@ -11,7 +11,7 @@ from numpy.typing import NDArray
 
 from ackernav.geometry.se2 import compose, inverse
 from ackernav.parking.detection import DetectedSlot
-from ackernav.parking.scan_gaps import ScanGapsDetector, _blocked, _bridge, _runs
+from ackernav.parking.scan_gaps import ScanGapsDetector, _blocked, _body, _bridge, _runs
 from ackernav.robot.interface import SteerCommand
 from ackernav.robot.profile import load_profile
 from ackernav.sim import SimOptions, Simulator
@@ -219,3 +219,59 @@ def test_points_near_are_mean_hit_positions(free_drive: Drive) -> None:
     assert len(on_face) > 5
     assert float(np.median(np.abs(on_face[:, 1] - kerb[1]))) < 0.006
     assert det.points_near(np.array([500.0, 500.0]), 1.0).shape == (0, 2)
+
+
+def _feed_row_points(det: ScanGapsDetector, x: NDArray[np.float64], y: NDArray[np.float64]
+                     ) -> None:
+    """Hits at row-frame (x, y) through the detector's own accumulation (row frame = odom)."""
+    from ackernav.parking._kernels import accumulate_hits
+
+    o = det.options
+    det._frame = np.zeros(3)
+    ix = np.floor((x + o.behind_m) / o.cell_m).astype(np.int64)
+    iy = np.floor((y + o.max_lateral_m) / o.cell_m).astype(np.int64)
+    det._cols_hit = [int(ix.min()), int(ix.max()) + 1]
+    accumulate_hits(det._hits, det._xsum, det._ysum, det._seen3, det._seen3_cols,
+                    det._lat_hits, ix, iy, x.astype(np.float32), y.astype(np.float32))
+
+
+def _pillar_corridor(stray: bool) -> list[DetectedSlot]:
+    # The ETSI corridor's right side: wall 3.25 m from the track, round pillars (r 0.25 m)
+    # 1.0 m off it, so a 3.0 x 1.0 m slot between them; the pillars' faces seen all round.
+    rng = np.random.default_rng(5)
+    wall_y, r, centres = -3.25, 0.25, (2.0, 5.5)
+    xs = [rng.uniform(-1.0, 9.0, 60_000)]
+    ys = [wall_y + rng.normal(0.0, 0.01, 60_000)]
+    for cx in centres:
+        a = rng.uniform(-math.pi, math.pi, 20_000)
+        xs.append(cx + r * np.cos(a))
+        ys.append(wall_y + 1.0 + r + r * np.sin(a))
+        if stray:  # one wall hit 7 cm off the wall behind the pillar (the noise tail)
+            xs.append(np.array([cx]))
+            ys.append(np.array([wall_y + 0.07]))
+    det = ScanGapsDetector(sides=("right",))
+    _feed_row_points(det, np.concatenate(xs), np.concatenate(ys))
+    return det.estimate()
+
+
+@pytest.mark.parametrize("stray", [False, True])
+def test_stray_wall_hit_behind_a_pillar_keeps_its_near_face(stray: bool) -> None:
+    # A single wall-noise hit behind each pillar once made them "touch the kerb": the depth
+    # became their far face (1.5 m) and the planned manoeuvre parked 0.24 m towards the aisle
+    # (corridor trials, issue 8). The pillar is its main group of hits: depth 1.0 m either way.
+    slots = _pillar_corridor(stray)
+    assert len(slots) == 1
+    s = slots[0]
+    assert s.depth_m == pytest.approx(1.0, abs=0.03)
+    assert s.length_m == pytest.approx(3.0, abs=0.05)
+    assert s.pose.x == pytest.approx(3.75, abs=0.03)
+    assert s.pose.y == pytest.approx(-3.25 + 0.5, abs=0.03)
+    assert s.reach_m == pytest.approx(1.5, abs=0.05)
+
+
+def test_body_keeps_the_main_group_of_hits() -> None:
+    prof = np.array([1, 0, 0, 0, 0, 3, 5, 0, 4, 2, 0, 0, 0, 0, 0, 1], dtype=np.int64)
+    # Gaps of 1 cell join; the lone hits 4 cells and more away are dropped.
+    assert _body(prof, 2).tolist() == [0] * 5 + [3, 5, 0, 4, 2] + [0] * 6
+    assert _body(prof, 0).tolist() == [0] * 5 + [3, 5] + [0] * 9
+    assert _body(np.zeros(4, dtype=np.int64), 5).tolist() == [0, 0, 0, 0]

@@ -17,8 +17,9 @@ the kerb's lateral histogram sharpest). Per side:
    column is *seen free* if the kerb itself was hit there (the laser looked through);
 3. a slot is a run of seen-free, unblocked columns bounded by blocked columns at both ends;
    its depth comes from the obstacles that bound it (their far face if they touch the kerb,
-   like separators, else their near face, like pillars), its pose from a line fit of the kerb
-   hits inside the run.
+   like separators, else their near face, like pillars; an obstacle's lateral extent is its
+   main group of hits, so a stray wall hit behind a pillar does not join it to the kerb), its
+   pose from a line fit of the kerb hits inside the run.
 
 A slot is reported once, when it is complete and at least ``min_length_m`` long and
 ``min_depth_m`` deep; its estimate keeps improving with every scan (:meth:`estimate`).
@@ -81,6 +82,7 @@ class ScanGapsOptions:
     kerb_track_cells: int = opt(3, ge=0, le=20)
     kerb_track_m: float = opt(1.0, gt=0.0, le=20.0)
     kerb_track_min_hits: int = opt(20, ge=1, le=100000)
+    face_gap_m: float = opt(0.10, ge=0.0, le=1.0)
 
 
 class ScanGapsDetector:
@@ -359,7 +361,10 @@ class ScanGapsDetector:
         if step < 0:
             hit, block = hit[::-1], block[::-1]
         n_cols = int(np.argmin(hit)) if not bool(hit.all()) else hit.size
-        profile = block[:n_cols].sum(axis=0)
+        # Its lateral extent: the group of hit cells (gaps up to ``face_gap_m``) holding most
+        # hits; a stray hit apart from it (the wall's range noise behind a pillar) would
+        # otherwise make a pillar touch the kerb and offer its far face as the depth.
+        profile = _body(block[:n_cols].sum(axis=0), round(o.face_gap_m / o.cell_m))
         occ = np.flatnonzero(profile)
         n = front.shape[1]
         # Distance of each front column index from the kerb face, in metres.
@@ -441,6 +446,18 @@ def _blocked(front_hits: NDArray[np.integer[Any]], kerb_hits: NDArray[np.integer
     near[:-1] |= hit[1:]
     dense = front >= min_fraction * (front + np.asarray(kerb_hits, dtype=np.int64))
     return np.asarray(hit & ((front > 1) | near) & dense, dtype=bool)
+
+
+def _body(profile: NDArray[np.integer[Any]], gap: int) -> NDArray[np.int64]:
+    """``profile`` (hits per lateral cell) kept only in the group of hit cells, joined across
+    gaps of at most ``gap`` empty cells, that holds the most hits (the obstacle itself)."""
+    prof = np.asarray(profile, dtype=np.int64)
+    groups = _runs(_bridge(prof > 0, gap))
+    out = np.zeros_like(prof)
+    if groups:
+        a, b = max(groups, key=lambda g: int(prof[g[0]:g[1]].sum()))
+        out[a:b] = prof[a:b]
+    return out
 
 
 def _runs(mask: NDArray[np.bool_]) -> list[tuple[int, int]]:
