@@ -65,38 +65,3 @@ def test_a_biased_localiser_is_pulled_onto_the_map() -> None:
     raw = compose(bias, obs.odom.pose)
     np_.refiner = None
     assert np.allclose(np_.update(raw, bias, obs, 0.05), raw, atol=1e-12)  # starts afresh
-
-
-def test_an_older_scan_is_matched_at_its_own_moment() -> None:
-    # On a robot the newest scan is older than the tick's odometry. Feed only each tick's
-    # first scan (25 ms old) at 1 m/s: matched at its own moment the pose is as good as with
-    # the tick's own scan; taking it as the tick's (stamp overwritten) biases it along the
-    # motion by about the 2.5 cm travelled in between.
-    import dataclasses
-
-    world = load_world("public_parking")
-    sim = Simulator(world, load_profile("hunter2"), SimOptions(noise="none"))
-    obs, info = sim.reset(0, world.start_pose, perturb_start=False)
-    grid = rasterize_world(world, 0.05)
-    m2o = compose(info.true_pose.as_array(), inverse(obs.odom.pose))
-    aware = NavigationPose(ScanPoseRefiner(grid), MapOdomSmoother(), _mount())
-    naive = NavigationPose(ScanPoseRefiner(grid), MapOdomSmoother(), _mount())
-    fresh = NavigationPose(ScanPoseRefiner(grid), MapOdomSmoother(), _mount())
-    err_aware, err_naive, err_fresh = [], [], []
-    for _ in range(40):
-        obs, info = sim.step(Twist(1.0, 0.0), 0.05)
-        old = obs.scans[:1]
-        assert old[0].stamp_ns < obs.odom.stamp_ns
-        raw = compose(m2o, obs.odom.pose)
-        truth = info.true_pose.as_array()
-        p1 = aware.update(raw, m2o, dataclasses.replace(obs, scans=old), 0.05)
-        same = [dataclasses.replace(old[0], stamp_ns=obs.odom.stamp_ns)]
-        p2 = naive.update(raw, m2o, dataclasses.replace(obs, scans=same), 0.05)
-        p3 = fresh.update(raw, m2o, obs, 0.05)
-        err_fresh.append(float(np.hypot(*(p3[:2] - truth[:2]))))
-        err_aware.append(float(np.hypot(*(p1[:2] - truth[:2]))))
-        err_naive.append(float(np.hypot(*(p2[:2] - truth[:2]))))
-    aware_m, naive_m, fresh_m = (float(np.mean(e[10:])) for e in (err_aware, err_naive,
-                                                                   err_fresh))
-    assert abs(aware_m - fresh_m) < 0.004
-    assert naive_m > aware_m + 0.008

@@ -34,7 +34,6 @@ class NavigationPose:
         self.smoother = smoother
         self.laser_mount = np.asarray(laser_mount, dtype=float)
         self._refined_m2o: F | None = None
-        self._prev_odom: tuple[int, F] | None = None
 
     @property
     def map_to_odom(self) -> F:
@@ -44,7 +43,6 @@ class NavigationPose:
     def reset(self) -> None:
         """Forget the refined and smoothed transforms (start again from the localiser)."""
         self._refined_m2o = None
-        self._prev_odom = None
         self.smoother.reset()
 
     def update(self, raw_pose: ArrayLike, map_to_odom: ArrayLike, obs: Observation,
@@ -53,26 +51,7 @@ class NavigationPose:
         ``raw_pose`` and ``map_to_odom`` and the tick's observation (odometry, scans)."""
         raw = np.asarray(raw_pose, dtype=float)
         m2o = np.asarray(map_to_odom, dtype=float)
-        refined = self._refined(obs, raw, m2o)
-        self._prev_odom = (obs.odom.stamp_ns, np.asarray(obs.odom.pose, dtype=float).copy())
-        return self.smoother.pose(refined, obs.odom.pose, dt_s)
-
-    def _odom_at(self, stamp_ns: int, obs: Observation) -> F:
-        """Odometry at a scan's stamp: interpolated between the previous tick's and this one's
-        (on a robot the newest scan is up to a scan period older than the odometry; in the
-        simulator both stamps are equal and this is the tick's odometry)."""
-        now_ns, now = obs.odom.stamp_ns, np.asarray(obs.odom.pose, dtype=float)
-        if self._prev_odom is None or stamp_ns >= now_ns:
-            return now
-        t0, before = self._prev_odom
-        if now_ns <= t0:
-            return now
-        if stamp_ns <= t0:
-            return before
-        s = (stamp_ns - t0) / (now_ns - t0)
-        dyaw = (now[2] - before[2] + math.pi) % (2.0 * math.pi) - math.pi
-        return np.array([before[0] + s * (now[0] - before[0]),
-                         before[1] + s * (now[1] - before[1]), before[2] + s * dyaw])
+        return self.smoother.pose(self._refined(obs, raw, m2o), obs.odom.pose, dt_s)
 
     def _refined(self, obs: Observation, raw: F, m2o: F) -> F:
         """``map -> odom`` from the scan match (the source's when off or never matched)."""
@@ -88,14 +67,8 @@ class NavigationPose:
             last, guess = None, raw  # tracking lost: start again from the localiser
         ref = None
         if obs.scans:
-            scan = obs.scans[-1]
-            guess_at = guess
-            if scan.stamp_ns < obs.odom.stamp_ns:  # an older scan: match at its moment
-                at = self._odom_at(scan.stamp_ns, obs)
-                guess_at = compose(compose(guess, inverse(odom)), at)
-                odom = at
-            pts = transform_points(self.laser_mount, scan.points())
-            ref = self.refiner.refine(guess_at, guess_at, pts)
+            pts = transform_points(self.laser_mount, obs.scans[-1].points())
+            ref = self.refiner.refine(guess, guess, pts)
         if ref is not None:
             self._refined_m2o = compose(ref, inverse(odom))
         else:  # odometry carries the last good match
