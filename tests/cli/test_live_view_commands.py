@@ -92,4 +92,4 @@ def test_park_refuses_a_robot(capsys: pytest.CaptureFixture[str], tmp_path: Any)
     rc = main(["park", "public_parking", "--side", "right", "--robot", "can:can0", "-o",
                str(tmp_path / "p")])
     assert rc == 2
-    assert "simulator only" in capsys.readouterr().err
+    assert "parking needs a laser" in capsys.readouterr().err
