@@ -434,18 +434,19 @@ class ScanGapsDetector:
 
 
 def _blocked(front_hits: NDArray[np.integer[Any]], kerb_hits: NDArray[np.integer[Any]],
-             min_fraction: float) -> NDArray[np.bool_]:
+             min_fraction: float, min_hits: int = 8) -> NDArray[np.bool_]:
     """Columns whose hits in front of the kerb are at least ``min_fraction`` of their hits in
     front and on the kerb (range noise, a wall hit a few sigma off the kerb line, is a small
-    fraction at any scan rate; an obstacle hides the kerb), less lone hits (one hit in a
-    column whose neighbours have none)."""
+    fraction at any scan rate; an obstacle hides the kerb) or at least ``min_hits`` (an
+    obstacle's edge column seen from close by, with the kerb beside it in view), less lone
+    hits (one hit in a column whose neighbours have none)."""
     front = np.asarray(front_hits, dtype=np.int64)
     hit = front > 0
     near = np.zeros_like(hit)
     near[1:] |= hit[:-1]
     near[:-1] |= hit[1:]
     dense = front >= min_fraction * (front + np.asarray(kerb_hits, dtype=np.int64))
-    return np.asarray(hit & ((front > 1) | near) & dense, dtype=bool)
+    return np.asarray(hit & ((front > 1) | near) & (dense | (front >= min_hits)), dtype=bool)
 
 
 def _body(profile: NDArray[np.integer[Any]], gap: int) -> NDArray[np.int64]:
