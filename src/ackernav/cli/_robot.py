@@ -9,7 +9,8 @@ from typing import TYPE_CHECKING, Any
 if TYPE_CHECKING:
     from ackernav.robot.profile import RobotProfile
 
-__all__ = ["add_robot_arguments", "check_robot_spec", "is_sim", "open_can_robot"]
+__all__ = ["add_robot_arguments", "check_robot_run", "check_robot_spec", "is_sim",
+           "open_can_robot"]
 
 LASERS = ("none", "ros2")
 
@@ -44,6 +45,23 @@ def check_robot_spec(args: argparse.Namespace) -> None:
     laser = getattr(args, "laser", "none")
     if laser not in LASERS:
         raise ConfigError(f"--laser {laser!r}: one of {', '.join(LASERS)}")
+
+
+def check_robot_run(args: argparse.Namespace, command: str, job: str, where: str) -> None:
+    """A mission on a robot has a laser, a ``--start`` pose in ``where`` and a pose source that
+    exists off the simulator (ConfigError otherwise, before anything moves)."""
+    from ackernav.errors import ConfigError
+
+    if args.laser == "none":
+        raise ConfigError(f"{command} --robot {args.robot}: {job} needs a laser; add "
+                          "--laser ros2 (urg_node publishing sensor_msgs/LaserScan on /scan, "
+                          "see docs/real_robot.md)")
+    if args.start is None:
+        raise ConfigError(f"{command} --robot: give --start x,y,yaw, where the robot stands in "
+                          f"{where}")
+    if args.pose_source == "ground_truth":
+        raise ConfigError("--pose-source ground_truth exists only in the simulator; use "
+                          "odometry or amcl")
 
 
 def open_can_robot(args: argparse.Namespace, profile: RobotProfile) -> tuple[Any, Any]:

@@ -177,6 +177,7 @@ def _run(args: argparse.Namespace) -> int:
 
 def robot_request(args: argparse.Namespace) -> dict[str, Any]:
     """Map, goal, waypoints, start, profile and options of ``navigate --robot``, checked."""
+    from ackernav.cli._robot import check_robot_run
     from ackernav.config import from_mapping
     from ackernav.control import controller_names, make_controller
     from ackernav.errors import ConfigError
@@ -184,16 +185,7 @@ def robot_request(args: argparse.Namespace) -> dict[str, Any]:
     from ackernav.missions.stack import StackOptions
     from ackernav.robot.profile import load_profile
 
-    if args.laser == "none":
-        raise ConfigError(f"navigate --robot {args.robot}: navigation needs a laser; add "
-                          "--laser ros2 (urg_node publishing sensor_msgs/LaserScan on /scan, "
-                          "see docs/real_robot.md)")
-    if args.start is None:
-        raise ConfigError("navigate --robot: give --start x,y,yaw, where the robot stands in "
-                          "the map")
-    if args.pose_source == "ground_truth":
-        raise ConfigError("--pose-source ground_truth exists only in the simulator; use "
-                          "odometry or amcl")
+    check_robot_run(args, "navigate", "navigation", "the map")
     if (args.scenario is None) == (args.map_file is None):
         raise ConfigError("navigate --robot: give either a scene or --map map.yaml")
     profile = load_profile(args.profile)

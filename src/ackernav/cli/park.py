@@ -118,7 +118,6 @@ def _park(args: argparse.Namespace) -> int:
     from ackernav.errors import ConfigError
     from ackernav.missions.park import ParkingRequest
     from ackernav.robot.profile import load_profile
-    from ackernav.world import load_world
 
     check_common_args(args)
     check_robot_spec(args)
@@ -127,13 +126,7 @@ def _park(args: argparse.Namespace) -> int:
     if args.start is not None:
         raise ConfigError("--start: the simulator starts at the scene's start; --start is for "
                           "--robot can:CHANNEL")
-    if args.method not in ("planned", "scripted"):
-        raise ConfigError(f"--method: unknown {args.method!r}; one of planned, scripted")
-    world = load_world(args.scenario)
-    check_rows(world, (args.side,))
-    slot = parse_slot(args.slot) if args.slot is not None else None
-    if slot is not None:
-        check_slot_geometry(world, slot)
+    world, slot = _scene_and_slot(args)
     req = ParkingRequest(world, load_profile(args.profile), args.side, method=args.method,
                          pose_source=args.pose_source, noise=args.noise, seed=args.seed,
                          slot=slot, max_time_s=args.max_time_s)
@@ -144,11 +137,27 @@ def _park(args: argparse.Namespace) -> int:
     return 0
 
 
+def _scene_and_slot(args: argparse.Namespace) -> tuple[Any, Any]:
+    """The scene with a row on ``--side`` and the checked ``--slot`` (None without one), for a
+    known ``--method``."""
+    from ackernav.errors import ConfigError
+    from ackernav.world import load_world
+
+    if args.method not in ("planned", "scripted"):
+        raise ConfigError(f"--method: unknown {args.method!r}; one of planned, scripted")
+    world = load_world(args.scenario)
+    check_rows(world, (args.side,))
+    slot = parse_slot(args.slot) if args.slot is not None else None
+    if slot is not None:
+        check_slot_geometry(world, slot)
+    return world, slot
+
+
 def _park_robot(args: argparse.Namespace) -> int:
     """``park --robot can:... --laser ros2 --start x,y,yaw``: the parking mission on the
     Hunter (:func:`ackernav.missions.live_park.park_on_robot`); the result is the
     manoeuvre's status and the estimated pose in the slot (no ground truth on a robot)."""
-    from ackernav.cli._robot import open_can_robot
+    from ackernav.cli._robot import check_robot_run, open_can_robot
     from ackernav.errors import ConfigError
     from ackernav.geometry.se2 import parse_pose
     from ackernav.interop.foxglove.arguments import live_view_from_args
@@ -157,28 +166,12 @@ def _park_robot(args: argparse.Namespace) -> int:
     from ackernav.missions.live_park import park_on_robot
     from ackernav.missions.park import ParkingRequest
     from ackernav.robot.profile import load_profile
-    from ackernav.world import load_world
 
-    if args.laser == "none":
-        raise ConfigError(f"park --robot {args.robot}: parking needs a laser; add --laser ros2 "
-                          "(urg_node publishing sensor_msgs/LaserScan on /scan, see "
-                          "docs/real_robot.md)")
-    if args.start is None:
-        raise ConfigError("park --robot: give --start x,y,yaw, where the robot stands in the "
-                          "scene's map")
-    if args.pose_source == "ground_truth":
-        raise ConfigError("--pose-source ground_truth exists only in the simulator; use "
-                          "odometry or amcl")
+    check_robot_run(args, "park", "parking", "the scene's map")
     if args.gif:
         raise ConfigError("--gif: the picture needs the simulator's trace; on a robot the run "
                           "is recorded in run/run.mcap")
-    if args.method not in ("planned", "scripted"):
-        raise ConfigError(f"--method: unknown {args.method!r}; one of planned, scripted")
-    world = load_world(args.scenario)
-    check_rows(world, (args.side,))
-    slot = parse_slot(args.slot) if args.slot is not None else None
-    if slot is not None:
-        check_slot_geometry(world, slot)
+    world, slot = _scene_and_slot(args)
     start = parse_pose(args.start, "--start")
     profile = load_profile(args.profile)
     req = ParkingRequest(world, profile, args.side, method=args.method,

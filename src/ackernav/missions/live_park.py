@@ -29,14 +29,13 @@ from ackernav.missions.park import (
     _monitored,
     _parking_memory,
     aisle_goal,
+    make_manoeuvre,
     parking_monitor,
 )
 from ackernav.missions.stack import NavParts, StackOptions, build_navigation
 from ackernav.navigation.scan_refiner import ScanRefinerOptions
 from ackernav.parking.detection import DetectedSlot
 from ackernav.parking.outcome import OutcomeBounds
-from ackernav.parking.planned import PlannedManoeuvre
-from ackernav.parking.scripted import ScriptedManoeuvre
 from ackernav.robot.interface import Observation, Robot, SteerCommand, Twist
 
 __all__ = ["estimated_offsets", "park_on_robot"]
@@ -106,18 +105,7 @@ def park_on_robot(robot: Robot, req: ParkingRequest, *, initial_pose: Pose2D,
     detector: Any = make_detector("scan_gaps" if planned else "side_beams", (req.side,),
                                   parts.laser_mount)
 
-    def estimator(slot: DetectedSlot) -> DetectedSlot | None:
-        # Any length: the slot is chosen, only its estimate is refined (as run_parking).
-        cands = [s for s in detector.estimate(min_length_m=0.5) if s.side == slot.side]
-        if not cands:
-            return None
-        best: DetectedSlot = min(cands, key=lambda s: math.hypot(s.pose.x - slot.pose.x,
-                                                                 s.pose.y - slot.pose.y))
-        return best
-
-    manoeuvre: Any = (PlannedManoeuvre(prof, estimator=estimator,
-                                       obstacles=detector.obstacle_points)
-                      if planned else ScriptedManoeuvre())
+    manoeuvre: Any = make_manoeuvre(req.method, prof, detector)
     monitor = parking_monitor(prof)
     dt = 1.0 / opts.navigator.controller_frequency
     t_wall = time.perf_counter()

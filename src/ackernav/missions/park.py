@@ -42,7 +42,7 @@ from ackernav.sim.trace import TraceRecorder
 from ackernav.slam.laser_odometry import LaserOdometry
 from ackernav.world.model import Slot, World
 
-__all__ = ["ParkingRequest", "aisle_goal", "parking_monitor", "run_parking"]
+__all__ = ["ParkingRequest", "aisle_goal", "make_manoeuvre", "parking_monitor", "run_parking"]
 
 Method = Literal["planned", "scripted"]
 
@@ -108,18 +108,7 @@ def run_parking(req: ParkingRequest, out_dir: Path | None = None, *, gif: bool =
                                   stack.laser_mount)
     manoeuvre: Any
 
-    def estimator(slot: DetectedSlot) -> DetectedSlot | None:
-        # Any length: the slot is chosen, only its estimate is refined (a known slot may be
-        # shorter than what the search reports).
-        cands = [s for s in detector.estimate(min_length_m=0.5) if s.side == slot.side]
-        if not cands:
-            return None
-        best: DetectedSlot = min(cands, key=lambda s: math.hypot(s.pose.x - slot.pose.x,
-                                                                 s.pose.y - slot.pose.y))
-        return best
-
-    manoeuvre = (PlannedManoeuvre(prof, estimator=estimator, obstacles=detector.obstacle_points)
-                 if planned else ScriptedManoeuvre())
+    manoeuvre = make_manoeuvre(req.method, prof, detector)
     monitor = parking_monitor(prof)
     rec = TraceRecorder(prof.footprint, stack.laser_mount)
     rec.add(obs, info)
@@ -252,6 +241,24 @@ def _record(sink: Any, obs: Any, pose_map: NDArray[np.float64], cmd: Twist | Ste
             announced.add((s.side, s.stamp_ns))
             sink.event(obs.stamp_ns, f"slot {s.side} {s.length_m:.2f} x {s.depth_m:.2f} m at "
                                      f"{s.pose.x:.2f}, {s.pose.y:.2f}")
+
+
+def make_manoeuvre(method: str, prof: RobotProfile, detector: Any) -> Any:
+    """The ``planned`` manoeuvre re-estimating its slot from ``detector`` (any length: the
+    slot is chosen, only its estimate is refined; a known slot may be shorter than what the
+    search reports), or the thesis's ``scripted`` one."""
+    if method != "planned":
+        return ScriptedManoeuvre()
+
+    def estimator(slot: DetectedSlot) -> DetectedSlot | None:
+        cands = [s for s in detector.estimate(min_length_m=0.5) if s.side == slot.side]
+        if not cands:
+            return None
+        best: DetectedSlot = min(cands, key=lambda s: math.hypot(s.pose.x - slot.pose.x,
+                                                                 s.pose.y - slot.pose.y))
+        return best
+
+    return PlannedManoeuvre(prof, estimator=estimator, obstacles=detector.obstacle_points)
 
 
 def parking_monitor(prof: RobotProfile) -> CollisionMonitor:
