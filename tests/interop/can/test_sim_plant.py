@@ -164,3 +164,26 @@ def test_the_plant_feeds_the_simulators_scans() -> None:
     scans = laser.scans_since(0)
     assert [s.stamp_ns for s in scans] == [25_000_000, 50_000_000]
     assert laser.scans_since(scans[-1].stamp_ns) == ()
+
+
+def test_a_long_computation_between_ticks_is_not_a_silent_bus() -> None:
+    """Virtual time stands still while the mission computes: the rig's watchdog runs on it,
+    so a wall-clock pause three times the feedback timeout does not stop the robot."""
+    import time
+
+    from ackernav.interop.can.sim_plant import lockstep_options
+
+    world = load_world("public_parking")
+    profile = load_profile("hunter2")
+    plant = SimulatorPlant(_sim(world, profile))
+    channel = f"stall-{uuid.uuid4().hex[:8]}"
+    options = dataclasses.replace(lockstep_options(channel), feedback_timeout_s=0.1)
+    with LockstepChassis(profile, channel, plant) as rig:
+        robot = rig.connect(options, laser=SimulatorLaser(plant))
+        try:
+            robot.step(SteerCommand(0.3, 0.0), 0.1)
+            time.sleep(0.3)  # a replan on a loaded machine
+            obs = robot.step(SteerCommand(0.3, 0.0), 0.1)
+        finally:
+            robot.close()
+    assert obs.odom.v_mps > 0.0

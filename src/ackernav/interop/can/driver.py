@@ -54,6 +54,8 @@ from ackernav.robot.kinematics import (
 )
 
 if TYPE_CHECKING:
+    from collections.abc import Callable
+
     from ackernav.robot.profile import RobotProfile
 
 __all__ = ["HunterCanDriver", "HunterCanOptions", "motion_command_for", "open_bus"]
@@ -142,8 +144,12 @@ class HunterCanDriver:
     """Drives a Hunter 2.0 over CAN; use as a context manager or ``start()`` / ``close()``."""
 
     def __init__(self, profile: RobotProfile, options: HunterCanOptions | None = None,
-                 bus: Any = None) -> None:
+                 bus: Any = None, watchdog_clock: Callable[[], float] | None = None) -> None:
         self.profile = profile
+        # The clock of the command hold and of the silent-bus watchdog: wall time on a robot;
+        # a lock-step rig passes its virtual clock, which stands still while the mission
+        # computes (a replan on a loaded machine is not a silent bus).
+        self._now = watchdog_clock or time.monotonic
         self.options = options or HunterCanOptions()
         self._bus = bus
         self._owns_bus = bus is None
@@ -254,14 +260,14 @@ class HunterCanDriver:
             raise
         with self._lock:
             self._command = frame
-            self._command_t = time.monotonic()
+            self._command_t = self._now()
         return frame
 
     def stop(self, brake: bool = False) -> None:
         """Zero speed now (kept by the keep-alive); optionally lock the brake."""
         with self._lock:
             self._command = _STOP
-            self._command_t = time.monotonic()
+            self._command_t = self._now()
         if self._bus is not None:
             self._send(_STOP)
             if brake:
@@ -355,7 +361,7 @@ class HunterCanDriver:
         period = self.options.command_period_s
         next_t = time.monotonic()
         while not self._stop_event.is_set():
-            now = time.monotonic()
+            now = self._now()
             if self._running:
                 with self._lock:
                     cmd = self._command
@@ -407,7 +413,7 @@ class HunterCanDriver:
         with self._lock:
             s = self._s
             s.frames += 1
-            s.last_rx = time.monotonic()
+            s.last_rx = self._now()
         if isinstance(frame, SystemState):
             self._on_system(frame)
         elif isinstance(frame, MotionState):

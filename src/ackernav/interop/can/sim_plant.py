@@ -99,8 +99,8 @@ class CanQuantisedRobot:
 
 
 def lockstep_options(channel: str) -> HunterCanOptions:
-    """Driver options for the rig: virtual channel; wall-clock watchdogs set wide, because
-    virtual time stands still while the mission computes (a replan may take a second)."""
+    """Driver options for the rig: virtual channel; the start-up wait (wall clock) and the
+    silent-bus watchdog (on the rig's virtual clock, see ``connect``) set wide."""
     return HunterCanOptions(channel=channel, interface="virtual", startup_timeout_s=10.0,
                             feedback_timeout_s=10.0, command_hold_s=0.45)
 
@@ -178,7 +178,8 @@ class LockstepChassis:
         the driver's start-up (CAN mode, brake release) while virtual time stands still."""
         opts = options or lockstep_options(self.channel)
         self._driver_bus = open_bus(opts)
-        driver = HunterCanDriver(self.profile, opts, bus=self._driver_bus)
+        driver = HunterCanDriver(self.profile, opts, bus=self._driver_bus,
+                                 watchdog_clock=self.monotonic)
         self.driver = driver
         self._publish(MotionState(0.0, 0.0))  # odometry starts at the epoch
         out: dict[str, Any] = {}
