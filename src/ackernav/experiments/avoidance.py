@@ -36,7 +36,8 @@ CONTROLLERS: dict[str, dict[str, Any]] = {
     "mppi": {"controller": "mppi"},
     # The thesis's stack is stock Nav2: the controller sees every AMCL correction.
     "rpp_thesis": {"controller": "rpp", "preset": "thesis", "inflation_radius_m": 0.5,
-                   "pose_smoother": {"enabled": False}, "scan_refiner": {"enabled": False}},
+                   "inf_is_valid": False, "pose_smoother": {"enabled": False},
+                   "scan_refiner": {"enabled": False}},
 }
 
 #: Default trials per route and controller: 4 x 3 x 2 = 24 trials, about 10-15 minutes on

@@ -53,6 +53,11 @@ class StackOptions:
     inflation_radius_m: float = opt(1.0, ge=0.0, le=5.0)
     cost_scaling_factor: float = opt(3.0, ge=0.0, le=100.0)
     local_size_m: float = opt(9.0, ge=3.0, le=50.0)
+    # A beam with no return clears its ray to the raytrace range (Nav2's inf_is_valid). Out
+    # in a park most beams return nothing, so with Nav2's default (false) a walker's trail
+    # stays marked and the planner steers round a wall that is not there. NaN (a dropped
+    # beam) never clears. Stock Nav2 (the thesis preset): false.
+    inf_is_valid: bool = opt(True)
     planner_overrides: tuple[tuple[str, Any], ...] = opt(())
     controller_overrides: tuple[tuple[str, Any], ...] = opt(())
     amcl_overrides: tuple[tuple[str, Any], ...] = opt(())
@@ -191,7 +196,8 @@ def build_navigation(grid: OccupancyGrid, profile: RobotProfile, options: StackO
     fp = profile.footprint
     cm_opts = CostmapOptions(resolution=o.map_resolution_m, width_m=o.local_size_m,
                              height_m=o.local_size_m, inflation_radius=o.inflation_radius_m,
-                             cost_scaling_factor=o.cost_scaling_factor)
+                             cost_scaling_factor=o.cost_scaling_factor,
+                             inf_is_valid=o.inf_is_valid)
     global_cm = GlobalCostmap(cm_opts, grid, fp)
     local_cm = LocalCostmap(cm_opts, fp, frame_id="map", robot_pose=robot_pose.as_array())
     planner_over = dict(o.planner_overrides)

@@ -71,14 +71,23 @@ class DynamicObstacleTracker:
         d[inside] = self._dist[rc[inside, 0], rc[inside, 1]]
         return np.asarray(d <= self.options.static_tolerance_m, dtype=bool)
 
-    def _unmapped(self, pts: NDArray[np.float64]) -> NDArray[np.float64]:
-        return pts[~self.explained(pts)]
-
-    def update(self, t_s: float, points_map: NDArray[np.float64]) -> None:
-        """Add one scan's points (map frame)."""
+    def is_mover(self, track: Track) -> bool:
+        """A track seen often enough, moving now, and displaced from where it was first seen
+        (jitter of a static obstacle gives a velocity but no displacement)."""
         o = self.options
-        pts = self._unmapped(np.asarray(points_map, dtype=float).reshape(-1, 2))
+        return (track.hits >= o.min_hits and float(np.hypot(*track.v)) >= o.min_speed_mps
+                and float(np.hypot(*(track.xy - track.origin))) >= o.min_travel_m)
+
+    def update(self, t_s: float, points_map: NDArray[np.float64]) -> NDArray[np.bool_]:
+        """Add one scan's points (map frame); returns which of them belong to a mover (the
+        navigator keeps those out of its costmaps: a walker is yielded to, not planned
+        round, and does not leave a trail of marks)."""
+        o = self.options
+        all_pts = np.asarray(points_map, dtype=float).reshape(-1, 2)
+        unmapped = ~self.explained(all_pts)
+        pts = all_pts[unmapped]
         centres: list[NDArray[np.float64]] = []
+        labels = np.zeros(len(pts), dtype=np.int64)
         if len(pts):
             # Single-linkage clusters: points closer than cluster_cell_m belong together.
             from scipy.sparse import coo_matrix
@@ -95,7 +104,8 @@ class DynamicObstacleTracker:
         alive = [tr for tr in self.tracks if t_s - tr.t_s <= o.max_track_age_s]
         new_tracks: list[Track] = []
         used = set()
-        for c in centres:
+        moving = np.zeros(len(centres), dtype=bool)
+        for k, c in enumerate(centres):
             best, best_d = None, o.association_m
             for i, tr in enumerate(alive):
                 if i in used:
@@ -115,18 +125,19 @@ class DynamicObstacleTracker:
                 tr.v = (1 - a) * tr.v + a * (c - tr.xy) / dt
             tr.xy, tr.t_s, tr.hits = c.copy(), t_s, tr.hits + 1
             new_tracks.append(tr)
+            moving[k] = self.is_mover(tr)
         self.tracks = new_tracks
+        mask = np.zeros(len(all_pts), dtype=bool)
+        if len(pts):
+            mask[np.flatnonzero(unmapped)] = moving[labels]
+        return mask
 
     def time_to_conflict(self, pose: NDArray[np.float64], v_mps: float, steer_rad: float,
                          footprint: Footprint, wheelbase_m: float) -> float:
         """Seconds until a moving track, at constant velocity, comes within its radius plus
         the margin of the robot's footprint driven at (v, steer); inf if not in the horizon."""
         o = self.options
-        # A mover must have travelled: jitter of a static obstacle (localisation error,
-        # partial views) gives a velocity but no displacement.
-        movers = [tr for tr in self.tracks
-                  if tr.hits >= o.min_hits and float(np.hypot(*tr.v)) >= o.min_speed_mps
-                  and float(np.hypot(*(tr.xy - tr.origin))) >= o.min_travel_m]
+        movers = [tr for tr in self.tracks if self.is_mover(tr)]
         if not movers:
             return math.inf
         n = int(o.horizon_s / o.step_s)

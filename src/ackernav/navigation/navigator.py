@@ -17,7 +17,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ackernav.config import opt
-from ackernav.errors import AckernavError
+from ackernav.errors import AckernavError, ConfigError
 from ackernav.geometry.se2 import Pose2D, compose, transform_points
 from ackernav.maps.grid import LETHAL_OBSTACLE, NO_INFORMATION, Costmap2D
 from ackernav.navigation.checkers import GoalChecker, ProgressChecker, ProgressCheckerOptions
@@ -108,11 +108,19 @@ class NavigatorOptions:
     max_planner_failures: int = opt(5, ge=1, le=100)
     monitor_memory_radius_m: float = opt(2.5, gt=0.0, le=20.0)
     yield_time_s: float = opt(2.0, ge=0.0, le=20.0)
+    # Slower speeds tried (fractions of the command) before a yield stops the robot; () stops.
+    yield_speed_scales: tuple[float, ...] = opt((0.6, 0.4, 0.25, 0.15))
+    yield_min_speed_mps: float = opt(0.05, ge=0.0, le=1.0)
     replan_stitch_m: float = opt(0.0, ge=0.0, le=20.0)
     replan_stitch_max_offset_m: float = opt(0.3, gt=0.0, le=5.0)
     progress: ProgressCheckerOptions = opt(ProgressCheckerOptions())
     collision_monitor: CollisionMonitorOptions = opt(CollisionMonitorOptions())
     recovery: RecoveryOptions = opt(RecoveryOptions())
+
+    def __post_init__(self) -> None:
+        if not all(0.0 < k <= 1.0 for k in self.yield_speed_scales):
+            raise ConfigError(f"yield_speed_scales: each must be in (0, 1], got "
+                              f"{self.yield_speed_scales}")
 
 
 @dataclass
@@ -141,6 +149,7 @@ class Navigator:
         self.footprint_cost = footprint_cost
         self.dynamic = dynamic
         self.yield_count = 0
+        self._yielding = False
         o = self.options
         self.monitor = CollisionMonitor(o.collision_monitor, profile.footprint, profile.wheelbase_m)
         self.goal_checker = GoalChecker(o.xy_goal_tolerance, o.yaw_goal_tolerance)
@@ -235,7 +244,8 @@ class Navigator:
         self._scan_points_base = transform_points(mount, scan.points())
         laser_pose = compose(pose, mount)
         if self.dynamic is not None:
-            self.dynamic.update(t_s, transform_points(pose, self._scan_points_base))
+            movers = self.dynamic.update(t_s, transform_points(pose, self._scan_points_base))
+            scan = _without_beams(scan, movers)
         if t_s - self._t_local >= 1.0 / self.options.local_costmap_update_frequency - 1e-9:
             self._t_local = t_s
             self.local_costmap.update(scan, laser_pose, pose)
@@ -426,14 +436,7 @@ class Navigator:
         if act.action != "stop" and self.dynamic is not None and twist.v_mps != 0.0:
             steer = float(central_from_twist(twist.v_mps, twist.omega_radps,
                                              self.profile.wheelbase_m))
-            ttc = self.dynamic.time_to_conflict(pose, twist.v_mps, steer, self.profile.footprint,
-                                                self.profile.wheelbase_m)
-            if ttc < self.options.yield_time_s:
-                if self.monitor_stop_s == 0.0:
-                    self.yield_count += 1
-                    self._event(t_s, "yield", time_to_conflict_s=ttc)
-                self.progress.reset(pose, t_s)  # waiting for a walker is not being stuck
-                act = MonitorAction("stop", Twist(0.0, 0.0), act.nearest_m)
+            act = self._yield(t_s, pose, twist, steer, act)
         if act.action == "stop":
             self.monitor_stop_s += dt
             self.longest_monitor_stop_s = max(self.longest_monitor_stop_s, self.monitor_stop_s)
@@ -447,6 +450,41 @@ class Navigator:
             scale = act.command.v_mps / twist.v_mps if twist.v_mps else 0.0
             return SteerCommand(cmd.v_mps * scale, cmd.steer_rad)
         return act.command
+
+    def _yield(self, t_s: float, pose: NDArray[np.float64], twist: Twist, steer: float,
+               act: MonitorAction) -> MonitorAction:
+        """Give way to moving tracks whose predicted path meets the robot's sweep within the
+        tracker's horizon: drive at the largest of ``yield_speed_scales`` whose sweep meets
+        nobody in the horizon (a driver slowing for a crossing walker); else stop, if standing
+        still keeps clear of them or the conflict is within ``yield_time_s`` (a stationary
+        robot inside a walker's predicted path only stops when it must: it may still clear
+        the path, and the walker may be the one to wait)."""
+        assert self.dynamic is not None
+        fp, wb = self.profile.footprint, self.profile.wheelbase_m
+        v = twist.v_mps
+        ttc = self.dynamic.time_to_conflict(pose, v, steer, fp, wb)
+        if math.isinf(ttc):
+            self._yielding = False
+            return act
+        cap = act.command.v_mps / v if act.action == "slowdown" else 1.0
+        scale = 0.0
+        for k in sorted(self.options.yield_speed_scales, reverse=True):
+            k = min(k, cap)
+            if abs(v * k) >= self.options.yield_min_speed_mps and math.isinf(
+                    self.dynamic.time_to_conflict(pose, v * k, steer, fp, wb)):
+                scale = k
+                break
+        if scale == 0.0 and ttc >= self.options.yield_time_s and not math.isinf(
+                self.dynamic.time_to_conflict(pose, 0.0, steer, fp, wb)):
+            self._yielding = False
+            return act
+        if not self._yielding:
+            self.yield_count += 1
+            self._event(t_s, "yield", time_to_conflict_s=ttc, speed_scale=scale)
+        self._yielding = True
+        self.progress.reset(pose, t_s)  # waiting for a walker is not being stuck
+        return MonitorAction("slowdown" if scale > 0.0 else "stop",
+                             Twist(v * scale, twist.omega_radps * scale), act.nearest_m)
 
     def _fail(self, t_s: float, reason: str) -> None:
         self.status = "failed"
@@ -463,6 +501,18 @@ class Navigator:
 
 #: Events that may fire every tick; repeats within a second are counted, not listed.
 _REPEATING = frozenset({"controller_blocked", "path_blocked", "plan_failed", "monitor_stop"})
+
+
+def _without_beams(scan: LaserScan, hit_mask: NDArray[np.bool_]) -> LaserScan:
+    """``scan`` with the hits (in ``points()`` order) that ``hit_mask`` selects turned into
+    NaN (neither marks nor clears); the scan itself where nothing is selected."""
+    if not np.any(hit_mask):
+        return scan
+    r = scan.ranges.astype(float)
+    hits = np.flatnonzero(np.isfinite(r) & (r >= scan.range_min) & (r <= scan.range_max))
+    ranges = scan.ranges.copy()
+    ranges[hits[hit_mask]] = np.nan
+    return replace(scan, ranges=ranges)
 
 
 def _join(head: Path, tail: Path) -> Path:
