@@ -48,3 +48,18 @@ def test_jitter_without_travel_is_not_a_mover() -> None:
         tracker.update(0.05 * k, _walker(11.5, 4.3) + rng.normal(0, 0.05, 2))
     ttc = tracker.time_to_conflict(robot, 0.5, 0.0, PROFILE.footprint, PROFILE.wheelbase_m)
     assert math.isinf(ttc)
+
+
+def test_update_flags_the_points_of_confirmed_movers_only() -> None:
+    tracker = DynamicObstacleTracker(GRID)
+    kerb = WORLD.slots[0].polygon().exterior.coords[0]
+    static = np.array([[kerb[0], kerb[1]]])            # explained by the map
+    box = np.array([[11.0, 6.0], [11.05, 6.0]])         # unmapped but still
+    masks = []
+    for k in range(30):
+        t = 0.05 * k
+        pts = np.vstack([static, box, _walker(12.0, 3.0 + 0.5 * t)])
+        masks.append(tracker.update(t, pts))
+    assert masks[0].shape == (15,) and not masks[0].any()  # not yet confirmed
+    last = masks[-1]
+    assert not last[:3].any() and last[3:].all()

@@ -426,3 +426,91 @@ def test_replan_keeps_the_path_ahead_and_plans_from_its_end() -> None:
     path = rig.nav.path
     assert path is not None
     assert abs(path.poses[0, 0] - second_start_x) > 0.5  # the kept stretch comes first
+
+
+class FakeTracker:
+    """A moving obstacle as a line ``x = wall_x`` met by the robot's front (0.8 m ahead of
+    base_link) after ``(wall_x - x_front) / v`` seconds, within a 3 s horizon; a stationary
+    robot conflicts after ``stationary_ttc`` (so does a moving one, at the latest). ``update`` flags the first hit as a
+    mover's."""
+
+    def __init__(self, wall_x: float, stationary_ttc: float = math.inf) -> None:
+        self.wall_x = wall_x
+        self.stationary_ttc = stationary_ttc
+        self.updates = 0
+
+    def update(self, t_s: float, points_map: NDArray[np.float64]) -> NDArray[np.bool_]:
+        self.updates += 1
+        mask = np.zeros(len(points_map), dtype=bool)
+        mask[:1] = True
+        return mask
+
+    def explained(self, pts: NDArray[np.float64]) -> NDArray[np.bool_]:
+        return np.zeros(len(pts), dtype=bool)
+
+    def time_to_conflict(self, pose: NDArray[np.float64], v_mps: float, steer_rad: float,
+                         footprint: object, wheelbase_m: float) -> float:
+        if v_mps <= 0.0:
+            return self.stationary_ttc
+        t = (self.wall_x - (pose[0] + 0.8)) / v_mps
+        return min(max(t, 0.0) if t <= 3.0 else math.inf, self.stationary_ttc)
+
+
+def _yield_rig(tracker: FakeTracker) -> Rig:
+    rig = Rig(_opts(), move=False)
+    rig.nav = Navigator(PROFILE, rig.planner, rig.controller, rig.global_, rig.local, rig.cost,
+                        _opts(), tracker)  # type: ignore[arg-type]
+    rig.nav.start(GOAL)
+    return rig
+
+
+@pytest.mark.parametrize(("gap_m", "expected_v"), [
+    (1.0, 0.3),    # 2.0 s at 0.5 m/s: 0.6 x (3.3 s) keeps the 3 s horizon clear
+    (0.6, 0.125),  # 0.6 x and 0.4 x meet it within 3 s; 0.25 x does not
+    (0.35, 0.075),  # only 0.15 x clears the horizon
+    (0.2, 0.0),    # no scale clears it and standing still does: stop
+])
+def test_yields_to_a_mover_by_slowing_before_stopping(gap_m: float, expected_v: float) -> None:
+    rig = _yield_rig(FakeTracker(0.8 + gap_m))
+    cmd = rig.tick()
+    assert cmd.v_mps == pytest.approx(expected_v)
+    assert rig.kinds().count("yield") == 1
+    assert rig.nav.monitor_stop_s == (DT if expected_v == 0.0 else 0.0)
+
+
+def test_a_mover_far_beyond_the_horizon_changes_nothing() -> None:
+    rig = _yield_rig(FakeTracker(10.0))
+    assert rig.tick().v_mps == pytest.approx(0.5)
+    assert "yield" not in rig.kinds()
+
+
+def test_a_robot_in_the_movers_path_keeps_going_until_the_conflict_is_near() -> None:
+    # Standing still would not help (the walker comes at the robot in 2.5 s), no slower
+    # speed clears the horizon, and at full speed the sweep meets it in 2.4 s (> the 2 s
+    # yield time): keep going.
+    rig = _yield_rig(FakeTracker(2.0, stationary_ttc=2.5))
+    assert rig.tick().v_mps == pytest.approx(0.5)
+    # Nearer than the yield time: stop.
+    rig2 = _yield_rig(FakeTracker(1.5, stationary_ttc=2.5))
+    assert rig2.tick().v_mps == 0.0
+
+
+def test_yielding_resets_the_progress_checker() -> None:
+    rig = _yield_rig(FakeTracker(1.0))
+    for _ in range(int(15.0 / DT)):  # 15 s standing for a walker (allowance 10 s)
+        rig.tick()
+    assert "stuck" not in rig.kinds() and rig.nav.recovery_count == 0
+
+
+def test_movers_beams_are_kept_out_of_the_costmaps() -> None:
+    seen: list[LaserScan] = []
+    rig = _yield_rig(FakeTracker(10.0))
+    rig.local.update = lambda scan, lp, rp: seen.append(scan)  # type: ignore[method-assign]
+    scan = _scan(0)
+    ranges = scan.ranges.copy()
+    ranges[100:103] = 5.0  # three hits; the tracker calls the first a mover's
+    rig.tick((replace(scan, ranges=ranges),))
+    assert len(seen) == 1
+    got = seen[0].ranges
+    assert np.isnan(got[100]) and got[101] == 5.0 and got[102] == 5.0
+    assert np.isinf(got[0])

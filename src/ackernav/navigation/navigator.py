@@ -263,8 +263,8 @@ class Navigator:
         r = scan.ranges.astype(float)
         a = scan.angles
         ok = np.isfinite(r)
-        pts = np.stack([r * np.cos(a), r * np.sin(a)], axis=1)
-        world = transform_points(laser_pose, np.where(ok[:, None], pts, 0.0))
+        r0 = np.where(ok, r, 0.0)
+        world = transform_points(laser_pose, np.stack([r0 * np.cos(a), r0 * np.sin(a)], axis=1))
         static = ok & self.dynamic.explained(world)
         if not np.any(static):
             return scan
