@@ -431,8 +431,8 @@ def test_replan_keeps_the_path_ahead_and_plans_from_its_end() -> None:
 class FakeTracker:
     """A moving obstacle as a line ``x = wall_x`` met by the robot's front (0.8 m ahead of
     base_link) after ``(wall_x - x_front) / v`` seconds, within a 3 s horizon; a stationary
-    robot conflicts after ``stationary_ttc`` (so does a moving one, at the latest). ``update`` flags the first hit as a
-    mover's."""
+    robot conflicts after ``stationary_ttc`` (so does a moving one, at the latest).
+    ``update`` flags the first hit as a mover's."""
 
     def __init__(self, wall_x: float, stationary_ttc: float = math.inf) -> None:
         self.wall_x = wall_x
