@@ -13,6 +13,7 @@ from numpy.typing import NDArray
 
 from ackernav.io import atomic_path
 from ackernav.planning._kernels import rs_length_table
+from ackernav.planning.errors import InvalidPlannerRequest
 
 __all__ = ["cache_dir", "distance_table"]
 
@@ -30,6 +31,13 @@ def distance_table(reeds_shepp: bool, radius_m: float, resolution_m: float, bins
     """Table ``(2 h + 1, h + 1, bins)`` of shortest lengths in cells from the pose
     ``(i - h, j, k * 2 pi / bins)`` (cells) to the origin, ``h = ceil(size / 2 / res)``;
     Reeds-Shepp segments that turn / reverse count ``w_turn`` / ``w_reverse`` times."""
+    for name, value in (("radius_m", radius_m), ("resolution_m", resolution_m),
+                        ("size_m", size_m), ("w_turn", w_turn), ("w_reverse", w_reverse)):
+        if not (math.isfinite(value) and value > 0.0):
+            raise InvalidPlannerRequest(f"distance table: {name} must be finite and > 0, "
+                                        f"got {value}")
+    if bins < 1:
+        raise InvalidPlannerRequest(f"distance table: bins must be >= 1, got {bins}")
     half = max(1, math.ceil(size_m / 2.0 / resolution_m - 1e-9))
     model = "rs" if reeds_shepp else "dubins"
     weights = "" if not reeds_shepp or (w_turn == 1.0 and w_reverse == 1.0) else (

@@ -178,7 +178,7 @@ def constraint_cost(raw: NDArray[np.float32], lim: NDArray[np.float64],
             if d > dmax:
                 acc[b] += abs(v) * (d - dmax) / L * dt
     for b in range(B):
-        costs[b] += weight * acc[b] ** power
+        costs[b] += (weight * acc[b]) ** power
 
 
 @njit(cache=True, inline="always")
@@ -313,7 +313,7 @@ def path_align_cost(traj: NDArray[np.float64], path: NDArray[np.float64],
                 total += e
                 n += 1
         if n > 0:
-            costs[b] += weight * (total / n) ** power
+            costs[b] += (weight * total / n) ** power
 
 
 @njit(cache=True, fastmath=True)
@@ -323,7 +323,7 @@ def path_follow_cost(traj: NDArray[np.float64], target: NDArray[np.float64],
     _, T, B = traj.shape
     for b in range(B):
         d = math.sqrt((traj[X, T - 1, b] - target[0]) ** 2 + (traj[Y, T - 1, b] - target[1]) ** 2)
-        costs[b] += q[0] * d ** q[1]
+        costs[b] += (q[0] * d) ** q[1]
 
 
 @njit(cache=True, fastmath=True)
@@ -358,7 +358,7 @@ def path_angle_cost(traj: NDArray[np.float64], target: NDArray[np.float64],
             dx, dy = target[0] - traj[X, t, b], target[1] - traj[Y, t, b]
             c, s = sign * traj[COS, t, b], sign * traj[SIN, t, b]
             acc += abs(_atan2_fast(c * dy - s * dx, c * dx + s * dy))
-        costs[b] += weight * (acc / T) ** power
+        costs[b] += (weight * acc / T) ** power
 
 
 @njit(cache=True, fastmath=True)
@@ -370,7 +370,7 @@ def goal_cost(traj: NDArray[np.float64], goal: NDArray[np.float64], q: NDArray[n
         acc = 0.0
         for t in range(T):
             acc += math.sqrt((traj[X, t, b] - goal[0]) ** 2 + (traj[Y, t, b] - goal[1]) ** 2)
-        costs[b] += q[0] * (acc / T) ** q[1]
+        costs[b] += (q[0] * acc / T) ** q[1]
 
 
 @njit(cache=True, fastmath=True)
@@ -384,7 +384,7 @@ def goal_angle_cost(traj: NDArray[np.float64], goal: NDArray[np.float64],
         for t in range(T):
             c, s = traj[COS, t, b], traj[SIN, t, b]
             acc += abs(_atan2_fast(s * cg - c * sg, c * cg + s * sg))
-        costs[b] += q[0] * (acc / T) ** q[1]
+        costs[b] += (q[0] * acc / T) ** q[1]
 
 
 @njit(cache=True, fastmath=True)
@@ -398,4 +398,4 @@ def prefer_direction_cost(traj: NDArray[np.float64], q: NDArray[np.float64],
         acc = 0.0
         for t in range(T):
             acc += max(-sign * traj[V, t, b], 0.0) * dt
-        costs[b] += weight * acc ** power
+        costs[b] += (weight * acc) ** power

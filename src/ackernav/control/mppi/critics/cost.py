@@ -49,7 +49,9 @@ class CostCritic:
         self.last_collisions = 0
         o = options
         r_in = footprint.inscribed_radius_center_m
-        r_out = footprint.circumscribed_radius_center_m
+        # One cell more than the geometry: a cell's cost is its centre's distance, so an
+        # obstacle cell may be up to a cell nearer the outline than its cost says.
+        r_out = footprint.circumscribed_radius_center_m + resolution_m
         if not o.consider_footprint:
             possible = 253.0
         elif o.inflation_radius >= r_out:
@@ -58,7 +60,7 @@ class CostCritic:
             possible = 0.0     # inflation too small for Nav2's shortcut: always test
         n = o.n_circles
         half = footprint.length_m / (2.0 * n)
-        r_c = math.hypot(half, footprint.width_m / 2.0)
+        r_c = math.hypot(half, footprint.width_m / 2.0) + resolution_m
         xs = -footprint.rear_m + half * (1.0 + 2.0 * np.arange(n))
         if r_c > o.inflation_radius:
             circle_cost = 0.0   # circles reach beyond the inflation: always test the outline
