@@ -221,7 +221,8 @@ def cost_cost(traj: NDArray[np.float64], grid: NDArray[np.uint8], g: NDArray[np.
     outline = shape[nc:]
     acc = np.zeros(B)
     hit = np.zeros(B, np.bool_)
-    for t in range(step - 1, T, step):
+    n_scored = (T - 1) // step + 1  # Nav2: t = 0, step, 2 step, ...; the mean over them
+    for t in range(0, T, step):
         for b in range(B):
             if hit[b]:
                 continue
@@ -256,7 +257,7 @@ def cost_cost(traj: NDArray[np.float64], grid: NDArray[np.uint8], g: NDArray[np.
             costs[b] += collision
             ncoll += 1
         else:
-            costs[b] += (weight * acc[b] / T) ** power
+            costs[b] += (weight * acc[b] / n_scored) ** power
     return ncoll
 
 
@@ -307,9 +308,9 @@ def path_align_cost(traj: NDArray[np.float64], path: NDArray[np.float64],
                 jj = j
             if valid[jj]:
                 e = math.sqrt((path[jj, 0] - x) ** 2 + (path[jj, 1] - y) ** 2)
-                if use_yaw:
+                if use_yaw:  # Nav2: sqrt(dx^2 + dy^2 + dyaw^2)
                     dy = traj[YAW, t, b] - path[jj, 2]
-                    e += abs(math.atan2(math.sin(dy), math.cos(dy)))
+                    e = math.sqrt(e * e + math.atan2(math.sin(dy), math.cos(dy)) ** 2)
                 total += e
                 n += 1
         if n > 0:

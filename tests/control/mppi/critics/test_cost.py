@@ -64,10 +64,10 @@ def test_uniform_cost_is_weighted_mean(power: int) -> None:
 
 
 def test_point_step_skips_points() -> None:
-    # step 2 scores t = 1, 3, 5, ... (Nav2 starts at t = 0): a cost only at even t is unseen
+    # step 2 scores t = 0, 2, 4, ... as Nav2: a cost only at odd t is unseen
     grid = _uniform(0)
     grid[:, 40:] = 100                         # x >= 2 m
-    x = np.where(np.arange(10) % 2 == 0, 2.5, 0.5)[:, None] - FOOTPRINT.center_offset_m
+    x = np.where(np.arange(10) % 2 == 1, 2.5, 0.5)[:, None] - FOOTPRINT.center_offset_m
     tr = traj(x, 1.0)
     assert scored(_critic(trajectory_point_step=2), _on(grid, tr)) == pytest.approx([0.0])
     assert scored(_critic(trajectory_point_step=1), _on(grid, tr))[0] > 0.0
@@ -162,7 +162,7 @@ def _reference(tr: np.ndarray, cm: Costmap2D, o: CostCriticOptions, near_goal: b
     """Plain numpy: the exact outline test at every scored point, no circle prefilter."""
     _, T, B = tr.shape
     outline = outline_points(FOOTPRINT, cm.geometry.resolution_m)
-    idx = np.arange(o.trajectory_point_step - 1, T, o.trajectory_point_step)
+    idx = np.arange(0, T, o.trajectory_point_step)
     out = np.zeros(B)
     for b in range(B):
         poses = tr[:3, idx, b].T
@@ -175,7 +175,7 @@ def _reference(tr: np.ndarray, cm: Costmap2D, o: CostCriticOptions, near_goal: b
             out[b] = o.collision_cost
             continue
         acc = np.where(cost >= 253, o.critical_cost, 0.0 if near_goal else cost).sum()
-        out[b] = (o.cost_weight / 254.0 * acc / T) ** o.cost_power
+        out[b] = (o.cost_weight / 254.0 * acc / len(idx)) ** o.cost_power
     return out
 
 
@@ -218,9 +218,7 @@ def test_prefilter_never_hides_an_outline_hit() -> None:
     assert costs[0] >= 1e6
 
 
-@pytest.mark.xfail(reason="Nav2 CostCritic divides the summed cost by the number of scored "
-                          "points (T / trajectory_point_step); this critic divides by T, so "
-                          "with the default step 2 every cost weighs half", strict=True)
 def test_mean_is_over_the_scored_points() -> None:
+    # Nav2: the summed cost over the floor((T - 1) / step) + 1 scored points, times weight
     costs = scored(_critic(trajectory_point_step=2), _on(_uniform(100), _still(10)))
     assert costs == pytest.approx([1.5])

@@ -36,9 +36,9 @@ def test_hand_values(step: int) -> None:
     # 0.2 m beside the path (the robot too): 14 * 0.2
     assert _score(_parallel(0.2), pose=(0.0, 0.2, 0.0),
                   trajectory_point_step=step) == pytest.approx([2.8])
-    # 0.1 rad off the path's heading adds |dyaw| per point: 14 * (0.2 + 0.1)
+    # 0.1 rad off the path's heading combines as Nav2's: 14 * sqrt(0.2^2 + 0.1^2)
     assert _score(_parallel(0.2, yaw=0.1), pose=(0.0, 0.2, 0.0),
-                  trajectory_point_step=step) == pytest.approx([4.2])
+                  trajectory_point_step=step) == pytest.approx([14.0 * math.hypot(0.2, 0.1)])
     assert _score(_parallel(0.2, yaw=0.1), pose=(0.0, 0.2, 0.0), trajectory_point_step=step,
                   use_path_orientations=False) == pytest.approx([2.8])
 
@@ -126,7 +126,7 @@ def _reference(tr: np.ndarray, path: np.ndarray, s: np.ndarray, valid: np.ndarra
                 continue
             e = math.hypot(path[j, 0] - tr[0, t, b], path[j, 1] - tr[1, t, b])
             if use_yaw:
-                e += abs(math.remainder(tr[2, t, b] - path[j, 2], 2.0 * math.pi))
+                e = math.hypot(e, math.remainder(tr[2, t, b] - path[j, 2], 2.0 * math.pi))
             errs.append(e)
         out[b] = weight * np.mean(errs) if errs else 0.0
     return out
@@ -158,9 +158,6 @@ def test_power_applies_to_weighted_cost() -> None:
     assert costs[0] == pytest.approx((14.0 * 0.2) ** 2)
 
 
-@pytest.mark.xfail(reason="Nav2 PathAlignCritic with use_path_orientations scores "
-                          "sqrt(dx^2 + dy^2 + dyaw^2) per point; this critic adds "
-                          "distance + |dyaw|", strict=True)
 def test_orientation_combines_as_nav2() -> None:
     costs = _score(_parallel(0.2, yaw=0.1), pose=(0.0, 0.2, 0.0), trajectory_point_step=1)
     assert costs[0] == pytest.approx(14.0 * math.hypot(0.2, 0.1))
