@@ -35,8 +35,9 @@ class CostCriticOptions:
 
 
 class CostCritic:
-    """Sum of centre costs (weight / 254 per point, averaged over the horizon); samples whose
-    footprint touches a lethal cell get ``collision_cost``.
+    """Mean centre cost over every ``trajectory_point_step``-th point times weight / 254
+    (Nav2); samples whose footprint touches a lethal cell get ``collision_cost`` as it is
+    (Nav2 scales it by weight / points as well, which lets a colliding rollout keep weight).
 
     The footprint test is exact on the outline, prefiltered by ``n_circles`` circles covering
     the rectangle: their centre costs tell from the inflation model (the costmap's
