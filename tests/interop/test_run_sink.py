@@ -15,7 +15,7 @@ pytest.importorskip("rosbags")
 from ackernav.config import from_mapping
 from ackernav.errors import ConfigError
 from ackernav.geometry.se2 import Pose2D
-from ackernav.interop.bag import open_bag
+from ackernav.interop.bag import BagError, open_bag
 from ackernav.interop.run_sink import RunSink, RunSinkOptions
 from ackernav.maps.grid import Costmap2D, GridGeometry, OccupancyGrid
 from ackernav.planning.path import Path as PlanPath
@@ -133,6 +133,26 @@ def test_an_exception_inside_leaves_a_bag_that_opens(tmp_path: Path) -> None:
     with open_bag(sink.bag_path) as bag:
         counts = {t.name: t.count for t in bag.info().topics}
     assert counts["/scan"] == 40 and counts["/odom"] == 50
+
+
+def test_a_second_run_into_the_same_folder_replaces_the_bag(tmp_path: Path) -> None:
+    with RunSink(tmp_path) as sink:
+        _simulate(sink, seconds=2)
+    with RunSink(tmp_path) as sink:
+        _simulate(sink, seconds=1)
+    assert sink.bag_path is not None
+    with open_bag(sink.bag_path) as bag:
+        counts = {t.name: t.count for t in bag.info().topics}
+    assert counts["/scan"] == 40
+
+
+def test_a_bag_folder_holding_other_files_is_not_touched(tmp_path: Path) -> None:
+    (tmp_path / "run").mkdir()
+    keep = tmp_path / "run" / "notes.txt"
+    keep.write_text("mine")
+    with pytest.raises(BagError, match="cannot create bag"):
+        RunSink(tmp_path)
+    assert keep.read_text() == "mine"
 
 
 def test_noop_sink_does_nothing(tmp_path: Path) -> None:

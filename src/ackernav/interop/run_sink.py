@@ -96,6 +96,20 @@ def _as_slots(records: list[Any]) -> list[Any]:
     return out
 
 
+def _clear_earlier_bag(folder: Path) -> None:
+    """Remove the bag an earlier run left in ``folder`` (only ``metadata.yaml`` and
+    ``.mcap`` files, or nothing): a run into the same folder replaces its bag as it replaces
+    the summary and pictures. A folder holding anything else is left alone (the recorder then
+    refuses it with an error naming it)."""
+    if not folder.is_dir():
+        return
+    entries = list(folder.iterdir())
+    if all(e.is_file() and (e.name == "metadata.yaml" or e.suffix == ".mcap") for e in entries):
+        for e in entries:
+            e.unlink()
+        folder.rmdir()
+
+
 class RunSink:
     """Fans each tick's records out to a bag in ``out_dir/run/`` (``record`` and an
     ``out_dir``) and to ``live``; stamps are integer nanoseconds. ``close`` (or leaving the
@@ -111,7 +125,9 @@ class RunSink:
             from ackernav.interop.bag.recorder import BagRecorder, bag_folder
 
             Path(out_dir).mkdir(parents=True, exist_ok=True)
-            self._bag = BagRecorder(bag_folder(out_dir), flush_period_s=o.flush_period_s)
+            folder = bag_folder(out_dir)
+            _clear_earlier_bag(folder)
+            self._bag = BagRecorder(folder, flush_period_s=o.flush_period_s)
         self._live = live
         self.enabled = self._bag is not None or live is not None
         self._period_ns = {"scan": _ns(o.scan_period_s), "path": _ns(o.path_period_s),
