@@ -8,7 +8,7 @@ from typing import Any
 
 from ackernav.io import dumps
 
-__all__ = ["Commands", "emit"]
+__all__ = ["Commands", "add_bag_topic_arguments", "emit"]
 
 
 class Commands:
@@ -51,3 +51,16 @@ def emit(summary: dict[str, Any], as_json: bool, human: str | None = None) -> No
     else:
         sys.stdout.write((human if human is not None else dumps(summary, indent=2)) + "\n")
     sys.stdout.flush()
+
+
+def add_bag_topic_arguments(p: argparse.ArgumentParser, prefix: str = "") -> None:
+    """The topics and tf frames a bag is read with (``--scan --odom --tf --odom-frame
+    --base-frame``); ``prefix`` starts each help text (e.g. "with --bag: ")."""
+    p.add_argument("--scan", default="/scan", help=f"{prefix}sensor_msgs/LaserScan topic")
+    p.add_argument("--odom", default="/odom",
+                   help=f"{prefix}nav_msgs/Odometry topic; if the bag lacks it, odometry comes "
+                        "from the --odom-frame -> --base-frame transform on --tf")
+    p.add_argument("--tf", default="/tf", help=f"{prefix}tf topic")
+    p.add_argument("--odom-frame", default="odom",
+                   help=f"{prefix}tf parent frame of the odometry")
+    p.add_argument("--base-frame", default="base_link", help=f"{prefix}tf child frame (the robot)")

@@ -12,8 +12,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from ackernav.cli._common import Commands, emit
-from ackernav.cli.park import check_common_args, check_rows
+from ackernav.cli._common import Commands, add_bag_topic_arguments, emit
+from ackernav.cli.park import add_trial_arguments, check_common_args, check_rows
 
 __all__ = ["register", "run_slot_search"]
 
@@ -142,26 +142,13 @@ def _detect_args(d: argparse.ArgumentParser) -> None:
                    help="built-in scene or scene file (with --bag: optional, to compare the "
                         "slots with the scene's)")
     d.add_argument("--side", default="both", help="left | right | both sides of the aisle")
-    d.add_argument("--pose-source", default="amcl",
-                   help="ground_truth | odometry | amcl (default amcl; simulator only)")
-    d.add_argument("--noise", default="default", help="default | none | harsh (simulator)")
-    d.add_argument("--profile", default="hunter2", help="robot profile name or YAML")
-    d.add_argument("--seed", type=int, default=0)
-    d.add_argument("--max-time-s", type=float, default=180.0,
-                   help="cap the simulated time (default 180)")
-    d.add_argument("--json", action="store_true", help="print one JSON line")
+    add_trial_arguments(d, " (simulator only)")
     d.add_argument("--detector", default="scan_gaps",
                    help="scan_gaps (ours, on laser odometry) | side_beams (thesis, on wheel "
                         "odometry)")
     d.add_argument("--bag", default=None, help="replay a rosbag2 folder / .mcap / .db3 or a "
                    "ROS 1 .bag instead of driving the simulator")
-    d.add_argument("--scan", default="/scan", help="with --bag: sensor_msgs/LaserScan topic")
-    d.add_argument("--odom", default="/odom",
-                   help="with --bag: nav_msgs/Odometry topic; without it, odometry comes from "
-                        "the --odom-frame -> --base-frame transform on --tf")
-    d.add_argument("--tf", default="/tf", help="with --bag: tf topic")
-    d.add_argument("--odom-frame", default="odom", help="with --bag: tf odometry frame")
-    d.add_argument("--base-frame", default="base_link", help="with --bag: tf robot frame")
+    add_bag_topic_arguments(d, "with --bag: ")
     d.add_argument("--scan-period-s", type=float, default=0.05,
                    help="with --bag: feed at most one scan per period, as the live search "
                         "does at 20 Hz (0: every scan)")

@@ -26,7 +26,8 @@ from numpy.typing import NDArray
 from ackernav.cli._common import Commands, emit
 from ackernav.parking.slot_spec import check_slot_geometry, parse_slot
 
-__all__ = ["check_common_args", "check_rows", "parse_slot", "register", "run_unpark"]
+__all__ = ["add_trial_arguments", "check_common_args", "check_rows", "parse_slot", "register",
+           "run_unpark"]
 
 
 def register(commands: Commands) -> None:
@@ -71,15 +72,21 @@ def _scene_args(p: argparse.ArgumentParser, side_choices: tuple[str, ...],
     p.add_argument("scenario", help="built-in scene or scene file")
     p.add_argument("--side", required=side_default is None, default=side_default,
                    help=" | ".join(side_choices) + " side of the aisle")
+    add_trial_arguments(p)
+    p.set_defaults(side_choices=side_choices)
+
+
+def add_trial_arguments(p: argparse.ArgumentParser, note: str = "") -> None:
+    """``--pose-source --noise --profile --seed --max-time-s --json`` of a parking-row trial
+    (checked by :func:`check_common_args`); ``note`` ends the first two help texts."""
     p.add_argument("--pose-source", default="amcl",
-                   help="ground_truth | odometry | amcl (default amcl)")
-    p.add_argument("--noise", default="default", help="default | none | harsh")
+                   help=f"ground_truth | odometry | amcl (default amcl){note}")
+    p.add_argument("--noise", default="default", help=f"default | none | harsh{note}")
     p.add_argument("--profile", default="hunter2", help="robot profile name or YAML")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--max-time-s", type=float, default=180.0,
                    help="cap the simulated time (default 180)")
     p.add_argument("--json", action="store_true", help="print one JSON line")
-    p.set_defaults(side_choices=side_choices)
 
 
 # Argument checks -----------------------------------------------------------------------------

@@ -6,7 +6,7 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
-from ackernav.cli._common import Commands, emit
+from ackernav.cli._common import Commands, add_bag_topic_arguments, emit
 
 __all__ = ["register"]
 
@@ -25,13 +25,7 @@ def register(commands: Commands) -> None:
     b = commands.command("bag", "build a Nav2 map from a bag's laser scans and odometry "
                          "(rosbag2 .mcap/.db3 or ROS 1 .bag)", group="slam")
     b.add_argument("file", help="bag file or rosbag2 folder")
-    b.add_argument("--scan", default="/scan", help="sensor_msgs/LaserScan topic")
-    b.add_argument("--odom", default="/odom",
-                   help="nav_msgs/Odometry topic; if the bag lacks it, odometry comes from "
-                        "the --odom-frame -> --base-frame transform on /tf")
-    b.add_argument("--odom-frame", default="odom", help="tf parent frame of the odometry")
-    b.add_argument("--base-frame", default="base_link", help="tf child frame (the robot)")
-    b.add_argument("--tf", default="/tf", help="tf topic")
+    add_bag_topic_arguments(b)
     b.add_argument("--start", type=float, default=0.0, help="skip the first S seconds")
     b.add_argument("--duration", type=float, default=0.0, help="use S seconds (0: all)")
     b.add_argument("-o", "--output", required=True, help="map YAML to write (image beside it)")

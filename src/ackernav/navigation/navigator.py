@@ -508,8 +508,7 @@ def _without_beams(scan: LaserScan, hit_mask: NDArray[np.bool_]) -> LaserScan:
     NaN (neither marks nor clears); the scan itself where nothing is selected."""
     if not np.any(hit_mask):
         return scan
-    r = scan.ranges.astype(float)
-    hits = np.flatnonzero(np.isfinite(r) & (r >= scan.range_min) & (r <= scan.range_max))
+    hits = np.flatnonzero(scan.hits())
     ranges = scan.ranges.copy()
     ranges[hits[hit_mask]] = np.nan
     return replace(scan, ranges=ranges)

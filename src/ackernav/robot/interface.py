@@ -42,13 +42,18 @@ class LaserScan:
         return np.asarray(self.angle_min + np.arange(self.ranges.size) * self.angle_increment,
                           dtype=np.float64)
 
-    def points(self, max_range: float | None = None) -> NDArray[np.float64]:
-        """Finite hits as ``(N, 2)`` points in the laser frame."""
+    def hits(self, max_range: float | None = None) -> NDArray[np.bool_]:
+        """Per beam: a finite return within [range_min, range_max] (and ``max_range``)."""
         r = self.ranges.astype(float)
-        a = self.angles
         limit = self.range_max if max_range is None else min(max_range, self.range_max)
-        ok = np.isfinite(r) & (r >= self.range_min) & (r <= limit)
-        return np.stack([r[ok] * np.cos(a[ok]), r[ok] * np.sin(a[ok])], axis=1)
+        return np.asarray(np.isfinite(r) & (r >= self.range_min) & (r <= limit), dtype=bool)
+
+    def points(self, max_range: float | None = None) -> NDArray[np.float64]:
+        """Finite hits (:meth:`hits`) as ``(N, 2)`` points in the laser frame."""
+        ok = self.hits(max_range)
+        r = self.ranges.astype(float)[ok]
+        a = self.angles[ok]
+        return np.stack([r * np.cos(a), r * np.sin(a)], axis=1)
 
 
 @dataclass(frozen=True)

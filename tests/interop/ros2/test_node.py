@@ -163,19 +163,25 @@ def test_ros2_robot_publishes_clamped_cmd_vel(rclpy: fake_rclpy.FakeRclpy, bridg
         assert abs(c.omega_radps) <= abs(c.v_mps) / r_min + 1e-9
 
 
-@pytest.fixture
-def mission(rclpy: fake_rclpy.FakeRclpy, bridge: RosBridge, profile: RobotProfile
-            ) -> tuple[MissionNode, SimClock]:
+def _mission_node(rclpy: fake_rclpy.FakeRclpy, bridge: RosBridge, profile: RobotProfile,
+                  clock_type: type[SimClock] = SimClock) -> tuple[MissionNode, SimClock]:
+    """A mission node on public_parking, the simulator behind a ``clock_type`` clock."""
     world = load_world("public_parking")
     sim = Simulator(world, profile, SimOptions(noise="none"))
     obs, _ = sim.reset(0, world.start_pose, perturb_start=False)
-    clock = SimClock(sim, rclpy)
+    clock = clock_type(sim, rclpy)
     bridge.clock = clock
     clock.publish(obs)
     p = world.start_pose
     opts = MissionNodeOptions(scene="public_parking", initial_pose=(p.x, p.y, p.yaw),
                               pose_source="odometry", max_time_s=90.0)
     return MissionNode(bridge, opts, Ros2Robot(profile, bridge, clock)), clock
+
+
+@pytest.fixture
+def mission(rclpy: fake_rclpy.FakeRclpy, bridge: RosBridge, profile: RobotProfile
+            ) -> tuple[MissionNode, SimClock]:
+    return _mission_node(rclpy, bridge, profile)
 
 
 def test_a_goal_gives_a_plan_and_cmd_vel(rclpy: fake_rclpy.FakeRclpy,
@@ -282,16 +288,8 @@ class FailingClock(SimClock):
 
 def test_after_a_failed_mission_the_next_goal_starts_where_the_robot_is(
         rclpy: fake_rclpy.FakeRclpy, bridge: RosBridge, profile: RobotProfile) -> None:
-    world = load_world("public_parking")
-    sim = Simulator(world, profile, SimOptions(noise="none"))
-    obs, _ = sim.reset(0, world.start_pose, perturb_start=False)
-    clock = FailingClock(sim, rclpy)
-    bridge.clock = clock
-    clock.publish(obs)
-    p = world.start_pose
-    opts = MissionNodeOptions(scene="public_parking", initial_pose=(p.x, p.y, p.yaw),
-                              pose_source="odometry", max_time_s=90.0)
-    node_ = MissionNode(bridge, opts, Ros2Robot(profile, bridge, clock))
+    node_, clock = _mission_node(rclpy, bridge, profile, FailingClock)
+    p = load_world("public_parking").start_pose
     rclpy.node.push("/goal_pose", m.pose_stamped_to_msg(0, [8.0, 4.3, 0.0], "map"))
     s = node_.poll()
     assert s is not None and s["outcome"] == "error" and s["error_type"] == "LaserFrameError"

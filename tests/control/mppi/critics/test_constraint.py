@@ -6,11 +6,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from ackernav.control.mppi.critics import (
-    ConstraintCritic,
-    ConstraintCriticOptions,
-    CriticContext,
-)
+from ackernav.control.mppi.critics import CriticContext
+from ackernav.control.mppi.critics.constraint import ConstraintCritic, ConstraintCriticOptions
 
 from ._ctx import context, scored, traj
 

@@ -10,7 +10,8 @@ import pytest
 from shapely.geometry import Point
 
 from ackernav.control._collision import footprint_in_collision, outline_points
-from ackernav.control.mppi.critics import CostCritic, CostCriticOptions, CriticContext
+from ackernav.control.mppi.critics import CriticContext
+from ackernav.control.mppi.critics.cost import CostCritic, CostCriticOptions
 from ackernav.maps.grid import Costmap2D
 from ackernav.robot.profile import load_profile
 

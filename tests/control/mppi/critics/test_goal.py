@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from ackernav.control.mppi.critics import GoalCritic, GoalCriticOptions
+from ackernav.control.mppi.critics.goal import GoalCritic, GoalCriticOptions
 
 from ._ctx import context, scored, traj
 

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from ackernav.control.mppi.critics import GoalAngleCritic, GoalAngleCriticOptions
+from ackernav.control.mppi.critics.goal_angle import GoalAngleCritic, GoalAngleCriticOptions
 
 from ._ctx import context, scored, traj
 

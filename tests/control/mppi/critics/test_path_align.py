@@ -9,7 +9,7 @@ from typing import Any
 import numpy as np
 import pytest
 
-from ackernav.control.mppi.critics import PathAlignCritic, PathAlignCriticOptions
+from ackernav.control.mppi.critics.path_align import PathAlignCritic, PathAlignCriticOptions
 
 from ._ctx import context, scored, straight_path, traj
 

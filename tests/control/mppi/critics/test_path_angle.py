@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from ackernav.control.mppi.critics import PathAngleCritic, PathAngleCriticOptions
+from ackernav.control.mppi.critics.path_angle import PathAngleCritic, PathAngleCriticOptions
 
 from ._ctx import context, scored, traj
 

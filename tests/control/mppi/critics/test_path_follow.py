@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from ackernav.control.mppi.critics import PathFollowCritic, PathFollowCriticOptions
+from ackernav.control.mppi.critics.path_follow import PathFollowCritic, PathFollowCriticOptions
 
 from ._ctx import context, scored, straight_path, traj
 

@@ -5,7 +5,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from ackernav.control.mppi.critics import PreferForwardCritic, PreferForwardCriticOptions
+from ackernav.control.mppi.critics.prefer_forward import (
+    PreferForwardCritic,
+    PreferForwardCriticOptions,
+)
 
 from ._ctx import context, scored, traj
 
