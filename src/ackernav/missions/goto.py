@@ -1,207 +1,43 @@
-"""Navigation missions: drive to a goal (or along a route) in the simulator and measure it.
+"""The go-to-goal mission: drive to a goal (through waypoints) on any ``Robot``.
 
-``run_navigation`` is a pure function of (scenario, configuration, seed): it builds the
-stack, runs the navigator at the controller rate, and classifies the trial with the
-outcome classes of CONVENTIONS.md. With an output folder it also writes ``summary.json``,
-``trace.npz``, ``run.png`` (and ``run.gif``, ``run/run.mcap`` on request).
+:class:`NavigateMission` holds the navigator, costmaps, planner, controller, pose source and
+navigation pose (scan refinement, smoothed ``map -> odom``) built by
+:func:`~ackernav.missions.stack.build_navigation`; :func:`drive` runs it with the one loop
+(:func:`~ackernav.missions.runner.run_mission`) on the Hunter, a ROS 2 robot or the simulator.
+The mission sees observations only: its outcome is its own status (the evaluator judges it on
+the truth in simulation).
 """
 
 from __future__ import annotations
 
 import math
-import time
-from dataclasses import dataclass
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
 
-from ackernav.errors import ConfigError
 from ackernav.geometry.se2 import Pose2D
-from ackernav.io import write_json
-from ackernav.missions.metrics import cross_track_error, min_clearance, path_length, steer_reversals
-from ackernav.missions.stack import NavStack, StackOptions, build_stack
-from ackernav.robot.interface import SteerCommand, Twist
-from ackernav.robot.profile import RobotProfile
-from ackernav.sim.trace import TraceRecorder
+from ackernav.maps.grid import OccupancyGrid
+from ackernav.missions.common import check_in_map, load_static_map, record_tick
+from ackernav.missions.metrics import cross_track_error
+from ackernav.missions.runner import RunOptions, RunResult, StepObserver, TickHook, run_mission
+from ackernav.missions.stack import NavParts, StackOptions, build_navigation
+from ackernav.planning.path import Path as PlanPath
+from ackernav.robot.interface import Observation, Robot, SteerCommand, Twist
 from ackernav.world.model import World
 
-__all__ = ["NavigationRequest", "run_navigation"]
+__all__ = ["NavigateMission", "ObserverFactory", "build_navigate_mission", "drive",
+           "mission_events", "robot_summary", "run_navigate"]
+
+ObserverFactory = Callable[["NavigateMission"], Sequence[StepObserver]]
 
 
-@dataclass(frozen=True)
-class NavigationRequest:
-    """One navigation trial: scenario, goal or route, stack options and seed."""
-
-    world: World
-    profile: RobotProfile
-    options: StackOptions
-    seed: int = 0
-    route: str | None = None
-    goal: Pose2D | None = None
-    start: Pose2D | None = None
-    time_factor: float = 3.0
-    min_time_s: float = 30.0
-    max_time_s: float = 1200.0
-
-
-def _goal_and_start(req: NavigationRequest) -> tuple[Pose2D, Pose2D, tuple[Pose2D, ...]]:
-    w = req.world
-    if req.route is not None:
-        r = w.route(req.route)
-        return r.goal, req.start or r.start, r.waypoints
-    if req.goal is None:
-        raise ConfigError("navigation needs a --goal or a --route")
-    return req.goal, req.start or w.start_pose, ()
-
-
-def _validate_goal(stack: NavStack, goal: Pose2D) -> None:
-    g = stack.static_map.geometry
-    x0, x1, y0, y1 = g.extent
-    if not (x0 <= goal.x <= x1 and y0 <= goal.y <= y1):
-        raise ConfigError(f"goal {goal} is outside the map ({x0:.1f}..{x1:.1f}, "
-                          f"{y0:.1f}..{y1:.1f})")
-    poly = stack.profile.footprint.polygon_at(goal.as_array())
-    if not stack.world.is_free(poly):
-        raise ConfigError(f"goal {goal}: the robot's footprint there touches an obstacle")
-
-
-def run_navigation(req: NavigationRequest, out_dir: Path | None = None, *, gif: bool = False,
-                   record: bool = False, live: Any = None) -> dict[str, Any]:
-    """Run one trial; return its summary record (JSON-ready)."""
-    goal, start, waypoints = _goal_and_start(req)
-    t_wall = time.perf_counter()
-    stack, obs, info = build_stack(req.world, req.profile, req.options, req.seed, start)
-    _validate_goal(stack, goal)
-    nav = stack.navigator
-    sim = stack.sim
-    dt = 1.0 / req.options.navigator.controller_frequency
-    rec = TraceRecorder(req.profile.footprint, stack.laser_mount)
-    rec.add(obs, info)
-    sink = _sink(out_dir, record, live, req.profile)
-    nav.start(goal, waypoints, t_s=0.0)
-    t = 0.0
-    deadline = req.max_time_s
-    contacts: list[Any] = []
-    xte: list[float] = []
-    xte_true: list[float] = []
-    loc_err: list[float] = []
-    nav_err: list[float] = []
-    steer: list[float] = []
-    est_poses: list[np.ndarray] = []
-    planned_length = math.nan
-    leg_length = math.nan
-    leg_start_t = 0.0
-    legs_done = 0
-    v_meas = (0.0, 0.0)
-    try:
-        while t < deadline:
-            pose, raw = stack.navigation_pose(obs, info, dt)
-            loc_err.append(math.hypot(raw[0] - info.true_pose.x, raw[1] - info.true_pose.y))
-            nav_err.append(math.hypot(pose[0] - info.true_pose.x, pose[1] - info.true_pose.y))
-            est_poses.append(pose)
-            cmd = nav.tick(t, pose, v_meas, obs.scans)
-            reached_now = sum(1 for e in nav.events if e.kind == "goal_reached")
-            if reached_now > legs_done:  # a waypoint: the next leg gets its own budget
-                legs_done, leg_length, leg_start_t = reached_now, math.nan, t
-            if nav.path is not None and math.isnan(leg_length):
-                leg_length = nav.path.length_m
-                planned_length = leg_length + (0.0 if math.isnan(planned_length)
-                                               else planned_length)
-                budget = max(req.min_time_s,
-                             req.time_factor * leg_length / stack.nominal_speed_mps)
-                deadline = min(req.max_time_s, leg_start_t + budget)
-            if nav.path is not None and nav.status == "active":
-                xte.append(cross_track_error(pose[:2], nav.path.poses[:, :2]))
-                xte_true.append(cross_track_error(info.true_pose.as_array()[:2],
-                                                  nav.path.poses[:, :2]))
-            if nav.status != "active":
-                break
-            obs, info = sim.step(cmd, dt)
-            t += dt
-            v_meas = (obs.odom.v_mps, obs.odom.omega_radps)
-            steer.append(info.steer_rad)
-            rec.add(obs, info)
-            if nav.path is not None:
-                rec.plan = nav.path.poses
-            if sink is not None:
-                _record(sink, obs, info, pose, cmd, nav, stack)
-            if info.contacts:
-                contacts.extend(info.contacts)
-                break
-    finally:
-        if sink is not None:
-            sink.close()
-    wall = time.perf_counter() - t_wall
-    trace = rec.trace()
-    true = trace.true_poses
-    reached = nav.status == "succeeded" and not contacts
-    if contacts:
-        outcome, reason = "failed", f"contact with {contacts[0].obstacle}"
-    elif nav.status == "succeeded":
-        long_stop = nav.longest_monitor_stop_s > 1.0
-        outcome = "reached_after_recovery" if nav.recovery_count else (
-            "reached_clean" if not long_stop else "reached_after_recovery")
-        reason = ""
-    elif nav.status == "failed":
-        outcome, reason = "failed", nav.failure_reason
-    else:
-        outcome, reason = "failed", f"timeout after {t:.1f} s"
-    dist = path_length(true)
-    final = Pose2D.from_array(true[-1])
-    summary: dict[str, Any] = {
-        "scenario": req.world.name,
-        "route": req.route,
-        "goal": [goal.x, goal.y, goal.yaw],
-        "start": [start.x, start.y, start.yaw],
-        "actual_start": info_start(sim),
-        "seed": req.seed,
-        "controller": req.options.controller,
-        "preset": req.options.preset,
-        "pose_source": req.options.pose_source,
-        "pose_refinement": {"scan_match": stack.refiner is not None,
-                            "smoothed_map_to_odom": req.options.pose_smoother.enabled},
-        "noise": req.options.noise,
-        "outcome": outcome,
-        "reached": reached,
-        "failure_reason": reason,
-        "collision_count": len({c.obstacle for c in contacts}),
-        "recovery_count": nav.recovery_count,
-        "longest_monitor_stop_s": nav.longest_monitor_stop_s,
-        "time_to_goal_s": t if reached else None,
-        "sim_time_s": t,
-        "planned_length_m": planned_length,
-        "path_length_m": dist,
-        # Tracking error of the pose the controller follows (the navigator's estimate), and
-        # of the true pose (which adds the localisation error).
-        "cross_track_rms_m": float(np.sqrt(np.mean(np.square(xte)))) if xte else None,
-        "cross_track_rms_true_m": (float(np.sqrt(np.mean(np.square(xte_true))))
-                                   if xte_true else None),
-        "localization_rms_m": float(np.sqrt(np.mean(np.square(loc_err)))) if loc_err else None,
-        "localization_max_m": float(np.max(loc_err)) if loc_err else None,
-        "navigation_pose_rms_m": float(np.sqrt(np.mean(np.square(nav_err)))) if nav_err else None,
-        "navigation_pose_max_m": float(np.max(nav_err)) if nav_err else None,
-        "steer_reversals": steer_reversals(np.asarray(steer)),
-        "steer_reversals_per_10m": 10.0 * steer_reversals(np.asarray(steer)) / max(dist, 1e-9),
-        # Static obstacles only: pedestrians are checked exactly by the simulator's contacts.
-        "min_clearance_m": min_clearance(req.world, req.profile.footprint, true[::5]),
-        "final_pose": [final.x, final.y, final.yaw],
-        "final_error_m": math.hypot(final.x - goal.x, final.y - goal.y),
-        "replans": sum(1 for e in nav.events if e.kind == "plan"),
-        "events": [{"t_s": round(e.t_s, 3), "kind": e.kind, **_plain(e.detail)}
-                   for e in nav.events if e.kind != "plan"][:200],
-        "wall_s": wall,
-        "realtime_factor": t / wall if wall > 0 else None,
-    }
-    if out_dir is not None:
-        _write_run(out_dir, summary, req.world, trace, gif)
-    return summary
-
-
-def info_start(sim: Any) -> list[float]:
-    """The trial's actual (perturbed) start pose."""
-    p = sim.odom_origin
-    return [p.x, p.y, p.yaw]
+def mission_events(events: Sequence[Any], limit: int = 200) -> list[dict[str, Any]]:
+    """The navigator's events (plans left out) as JSON-ready records."""
+    return [{"t_s": round(e.t_s, 3), "kind": e.kind, **_plain(e.detail)}
+            for e in events if e.kind != "plan"][:limit]
 
 
 def _plain(detail: dict[str, Any]) -> dict[str, Any]:
@@ -216,48 +52,183 @@ def _plain(detail: dict[str, Any]) -> dict[str, Any]:
     return out
 
 
-def _sink(out_dir: Path | None, record: bool, live: Any, profile: RobotProfile) -> Any:
-    if out_dir is None and live is None:
-        return None
-    if not record and live is None:
-        return None
-    from ackernav.interop.run_sink import RunSink
+class NavigateMission:
+    """Drive to ``goal`` through ``waypoints`` from ``initial_pose`` (map frame)."""
 
-    sink = RunSink(out_dir if record else None, record=record, live=live)
-    sink.static_tf(profile)
-    return sink
+    name = "navigate"
+
+    def __init__(self, parts: NavParts, options: StackOptions, goal: Pose2D,
+                 initial_pose: Pose2D, waypoints: Sequence[Pose2D] = ()) -> None:
+        self.parts = parts
+        self.options = options
+        self.goal = goal
+        self.waypoints = tuple(waypoints)
+        self.initial_pose = initial_pose
+        self.dt_s = 1.0 / options.navigator.controller_frequency
+        self.pose = initial_pose.as_array()
+        #: Per tick: (raw pose-source estimate, navigator's pose), map frame.
+        self.estimates: list[tuple[NDArray[np.float64], NDArray[np.float64]]] = []
+        #: (tick index, path) each time the navigator's path changed.
+        self.paths: list[tuple[int, PlanPath]] = []
+        self._xte: list[float] = []
+        self._legs_planned = -1
+        self.planned_length_m = 0.0
+
+    @property
+    def navigator(self) -> Any:
+        """The navigator (events, costmaps, path)."""
+        return self.parts.navigator
+
+    @property
+    def done(self) -> bool:
+        """The navigator finished (succeeded or gave up)."""
+        return bool(self.navigator.status not in ("active", "idle"))
+
+    @property
+    def status(self) -> str:
+        """``active``, ``succeeded`` or ``failed``."""
+        return str(self.navigator.status)
+
+    @property
+    def nominal_speed_mps(self) -> float:
+        """The controller's nominal speed (the time budget's reference)."""
+        return self.parts.nominal_speed_mps
+
+    def start(self, obs: Observation) -> None:
+        """Reset the pose source at the initial pose and start the navigator."""
+        self.parts.pose_source.reset_at(self.initial_pose, obs)
+        self.navigator.start(self.goal, self.waypoints, t_s=0.0)
+
+    def tick(self, t_s: float, obs: Observation) -> Twist | SteerCommand:
+        """Localise, then one navigator cycle."""
+        nav = self.navigator
+        self.pose, raw = self.parts.navigation_pose(obs, self.dt_s)
+        self.estimates.append((raw, self.pose))
+        cmd: Twist | SteerCommand = nav.tick(t_s, self.pose,
+                                             (obs.odom.v_mps, obs.odom.omega_radps), obs.scans)
+        self._track_path(len(self.estimates) - 1)
+        return cmd
+
+    def _track_path(self, tick: int) -> None:
+        nav = self.navigator
+        if nav.path is None:
+            return
+        if not self.paths or self.paths[-1][1] is not nav.path:
+            self.paths.append((tick, nav.path))
+        legs = sum(1 for e in nav.events if e.kind == "goal_reached")
+        if legs > self._legs_planned:   # the first plan of each leg: the route's length
+            self._legs_planned = legs
+            self.planned_length_m += float(nav.path.length_m)
+        if nav.status == "active":
+            self._xte.append(cross_track_error(self.pose[:2], nav.path.poses[:, :2]))
+
+    def record(self, sink: Any, obs: Observation, cmd: Twist | SteerCommand) -> None:
+        """This tick's navigation topics."""
+        record_tick(sink, obs, self.pose, cmd, self.parts, self.navigator.profile)
+
+    def report(self) -> dict[str, Any]:
+        """The mission's own summary: status, recoveries, stops, estimates."""
+        nav, o = self.navigator, self.options
+        final = Pose2D.from_array(self.pose)
+        return {
+            "controller": o.controller, "preset": o.preset, "pose_source": o.pose_source,
+            "pose_refinement": {"scan_match": self.parts.nav_pose is not None
+                                and self.parts.nav_pose.refiner is not None,
+                                "smoothed_map_to_odom": o.pose_smoother.enabled},
+            "mission_status": nav.status,
+            "failure_reason": nav.failure_reason if nav.status == "failed" else "",
+            "recovery_count": nav.recovery_count,
+            "longest_monitor_stop_s": nav.longest_monitor_stop_s,
+            "planned_length_m": self.planned_length_m if self.paths else math.nan,
+            # Tracking error of the pose the controller follows (the navigator's estimate).
+            "cross_track_rms_m": (float(np.sqrt(np.mean(np.square(self._xte))))
+                                  if self._xte else None),
+            "final_pose_estimate": [final.x, final.y, final.yaw],
+            "final_error_estimate_m": math.hypot(final.x - self.goal.x,
+                                                 final.y - self.goal.y),
+            "replans": sum(1 for e in nav.events if e.kind == "plan"),
+            "events": mission_events(nav.events),
+        }
 
 
-def _record(sink: Any, obs: Any, info: Any, pose: np.ndarray, cmd: Twist | SteerCommand,
-            nav: Any, stack: NavStack) -> None:
-    ns = obs.stamp_ns
-    for scan in obs.scans:
-        sink.scan(scan.stamp_ns, scan)
-    sink.odom(ns, obs.odom)
-    sink.tf(ns, stack.navigation_map_to_odom, obs.odom.pose)  # what the navigator drove on
-    if isinstance(cmd, Twist):
-        sink.cmd_vel(ns, cmd.v_mps, cmd.omega_radps)
+def build_navigate_mission(grid: OccupancyGrid, robot: Robot, options: StackOptions,
+                           goal: Pose2D, initial_pose: Pose2D,
+                           waypoints: Sequence[Pose2D] = (), seed: int = 0,
+                           truth: Any = None) -> NavigateMission:
+    """The go-to-goal mission on ``grid`` for ``robot``, goal and start checked against the
+    map. ``truth`` (a callable) only for the simulator's ``ground_truth`` pose source."""
+    for what, where in (("initial pose", initial_pose), ("goal", goal)):
+        check_in_map(grid, where, what)
+    for k, w in enumerate(waypoints):
+        check_in_map(grid, w, f"waypoint {k + 1}")
+    parts = build_navigation(grid, robot.profile, options, seed, initial_pose, truth)
+    return NavigateMission(parts, options, goal, initial_pose, waypoints)
+
+
+def drive(robot: Robot, world_or_map: World | OccupancyGrid | str | Path, goal: Pose2D,
+          options: StackOptions, *, initial_pose: Pose2D, waypoints: Sequence[Pose2D] = (),
+          seed: int = 0, initial_observation: Observation | None = None, sink: Any = None,
+          max_time_s: float = 300.0, scan_timeout_s: float = 2.0,
+          on_tick: TickHook | None = None,
+          observers: Sequence[StepObserver] = ()) -> dict[str, Any]:
+    """Navigate ``robot`` from ``initial_pose`` (map frame) to ``goal``; return the mission's
+    summary. ``sink`` (a RunSink) gets every tick, ``on_tick(t, obs, cmd)`` each command
+    before it is sent. The robot is stopped at the end, also on errors."""
+    mission, result = run_navigate(robot, world_or_map, goal, options,
+                                   initial_pose=initial_pose, waypoints=waypoints, seed=seed,
+                                   initial_observation=initial_observation, sink=sink,
+                                   max_time_s=max_time_s, scan_timeout_s=scan_timeout_s,
+                                   on_tick=on_tick, observers=observers)
+    return robot_summary(mission, result, seed)
+
+
+def run_navigate(robot: Robot, world_or_map: World | OccupancyGrid | str | Path, goal: Pose2D,
+                 options: StackOptions, *, initial_pose: Pose2D,
+                 waypoints: Sequence[Pose2D] = (), seed: int = 0,
+                 initial_observation: Observation | None = None, sink: Any = None,
+                 max_time_s: float = 300.0, scan_timeout_s: float = 2.0,
+                 on_tick: TickHook | None = None, observers: Sequence[StepObserver] = (),
+                 observer_factory: ObserverFactory | None = None,
+                 truth: Any = None) -> tuple[NavigateMission, RunResult]:
+    """Build the go-to-goal mission and run it with the one loop; returns both.
+    ``observer_factory(mission)`` adds observers that need the mission (an evaluator's time
+    budget)."""
+    from ackernav.missions.runner import SinkObserver
+
+    grid = load_static_map(world_or_map, options.map_resolution_m)
+    mission = build_navigate_mission(grid, robot, options, goal, initial_pose, waypoints,
+                                     seed, truth)
+    obs_list: list[StepObserver] = list(observers)
+    if observer_factory is not None:
+        obs_list.extend(observer_factory(mission))
+    if sink is not None:
+        sink.static_tf(robot.profile)
+        obs_list.append(SinkObserver(sink, mission))
+    run = RunOptions(dt_s=mission.dt_s, max_time_s=max_time_s, scan_timeout_s=scan_timeout_s)
+    result = run_mission(robot, mission, run, initial_observation=initial_observation,
+                         observers=obs_list, on_tick=on_tick)
+    return mission, result
+
+
+def robot_summary(mission: NavigateMission, result: RunResult, seed: int) -> dict[str, Any]:
+    """The summary of a run with no ground truth: the mission's own status and estimates."""
+    rep = mission.report()
+    nav = mission.navigator
+    if nav.status == "succeeded":
+        outcome = "reached_after_recovery" if nav.recovery_count else (
+            "reached_after_stop" if nav.longest_monitor_stop_s > 1.0 else "reached_clean")
+        reason = ""
     else:
-        sink.cmd_vel(ns, info.commanded.v, info.commanded.omega)
-    sink.footprint(ns, pose, stack.profile.footprint)
-    sink.grid(ns, stack.static_map, "/map")
-    sink.costmap(ns, nav.local_costmap.costmap, "/local_costmap/costmap")
-    sink.costmap(ns, nav.global_costmap.costmap, "/global_costmap/costmap")
-    if nav.path is not None:
-        sink.path(ns, nav.path, "/plan")
-    sink.navigation(ns, nav, stack.pose_source, pose)  # /local_plan, /amcl_pose, /events
-
-
-def _write_run(out_dir: Path, summary: dict[str, Any], world: World, trace: Any,
-               gif: bool) -> None:
-    out_dir.mkdir(parents=True, exist_ok=True)
-    write_json(out_dir / "summary.json", summary)
-    trace.save(out_dir / "trace.npz")
-    from ackernav.viz.run import save_run_gif, save_run_png
-
-    save_run_png(world, trace, out_dir / "run.png")
-    if gif:
-        save_run_gif(world, trace, out_dir / "run.gif")
-
-
-
+        outcome = "failed"
+        reason = rep["failure_reason"] or (result.end_reason if result.timed_out else
+                                           f"stopped with navigator status {nav.status!r}")
+    g, s = mission.goal, mission.initial_pose
+    return {
+        "goal": [g.x, g.y, g.yaw], "start": [s.x, s.y, s.yaw], "seed": seed,
+        "ground_truth": False,
+        # The robot's own verdict (no truth on a robot): not an evaluator's outcome.
+        "outcome_estimate": outcome, "reached_estimate": nav.status == "succeeded",
+        **rep, "failure_reason": reason,
+        "time_s": result.time_s, "ticks": result.ticks,
+        "odometry_distance_m": result.odometry_distance_m, "wall_s": result.wall_s,
+    }

@@ -1,16 +1,17 @@
-"""Assemble the navigation stack for one simulated robot: simulator, static map, global and
-local costmaps, planner, controller, navigator and pose source. Missions reuse it.
+"""Assemble the navigation stack of one robot on a static map: global and local costmaps,
+planner, controller, navigator and pose source. Every mission builds it the same way,
+whatever the robot (simulator, CAN, ROS 2).
 
-The navigator's pose (:meth:`NavStack.navigation_pose`): the pose source's
+The navigator's pose (:meth:`NavParts.navigation_pose`): the pose source's
 (``make_pose_source``) through :class:`ackernav.navigation.navigation_pose.NavigationPose`
-(scan-to-map refinement, smoothed ``map -> odom``), the same object a robot's mission drives
-on (``NavParts.nav_pose``); both off is stock Nav2 (the thesis baseline)."""
+(scan-to-map refinement, smoothed ``map -> odom``); both off is stock Nav2 (the thesis
+baseline)."""
 
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
-from dataclasses import dataclass, field, replace
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -22,7 +23,6 @@ from ackernav.geometry.se2 import Pose2D
 from ackernav.maps.costmap import CostmapOptions, GlobalCostmap, LocalCostmap
 from ackernav.maps.footprint_cost import footprint_cost
 from ackernav.maps.grid import Costmap2D, OccupancyGrid
-from ackernav.maps.raster import rasterize_world
 from ackernav.navigation.dynamic_obstacles import DynamicObstacleTracker
 from ackernav.navigation.navigation_pose import NavigationPose
 from ackernav.navigation.navigator import Navigator, NavigatorOptions
@@ -30,11 +30,9 @@ from ackernav.navigation.pose_smoother import MapOdomSmoother, PoseSmootherOptio
 from ackernav.navigation.scan_refiner import ScanPoseRefiner, ScanRefinerOptions
 from ackernav.robot.interface import Observation
 from ackernav.robot.profile import RobotProfile
-from ackernav.sim import SimInfo, SimOptions, Simulator
-from ackernav.world.model import World
 
-__all__ = ["POSE_SOURCES", "NavParts", "NavStack", "StackOptions", "build_navigation",
-           "build_stack"]
+__all__ = ["POSE_SOURCES", "NavParts", "PoseSourceAdapter", "StackOptions",
+           "build_navigation", "stack_options"]
 
 POSE_SOURCES = ("ground_truth", "odometry", "amcl")
 
@@ -45,7 +43,7 @@ class StackOptions:
 
     controller: str = opt("rpp", choices=("rpp", "mppi"))
     preset: str | None = opt(None)
-    pose_source: str = opt("odometry", choices=POSE_SOURCES)
+    pose_source: str = opt("amcl", choices=POSE_SOURCES)
     noise: str = opt("default", choices=("default", "none", "harsh"))
     map_resolution_m: float = opt(0.05, gt=0.0, le=1.0)
     # A wide, gentle inflation centres paths in doors 0.1 m wider than the robot (Nav2's
@@ -62,7 +60,9 @@ class StackOptions:
     controller_overrides: tuple[tuple[str, Any], ...] = opt(())
     amcl_overrides: tuple[tuple[str, Any], ...] = opt(())
     navigator: NavigatorOptions = opt(NavigatorOptions())
-    perturb_start: bool = opt(True)
+    # The thesis set the initial pose by hand in RViz: 0.2 m and 5 deg standard deviations
+    # (AMCL's initial cloud; the odometry source starts at the given pose as is).
+    initial_pose_sigma: tuple[float, float, float] = opt((0.2, 0.2, math.radians(5.0)))
     track_moving_obstacles: bool = opt(True)
     # The navigator's pose: the pose source's refined by matching each scan to the static
     # map (AMCL's cloud mean is 0.05-0.5 m off, more than the margin in a 0.95 m door), then
@@ -72,96 +72,41 @@ class StackOptions:
     pose_smoother: PoseSmootherOptions = opt(PoseSmootherOptions())
 
 
-@dataclass
-class NavStack:
-    """Everything one trial needs, wired together."""
-
-    world: World
-    profile: RobotProfile
-    sim: Simulator
-    static_map: OccupancyGrid
-    navigator: Navigator
-    options: StackOptions
-    pose_source: Any
-    laser_mount: NDArray[np.float64]
-    nominal_speed_mps: float
-    nav_pose: NavigationPose
-    extras: dict[str, Any] = field(default_factory=dict)
-
-    def estimate(self, obs: Observation, info: SimInfo) -> NDArray[np.float64]:
-        """Pose estimate in the map frame from the configured pose source."""
-        return np.asarray(self.pose_source.update(obs, info), dtype=float)
-
-    def navigation_pose(self, obs: Observation, info: SimInfo,
-                        dt_s: float) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-        """(smoothed pose for the navigator, raw estimate), both in the map frame, after a
-        tick of ``dt_s`` seconds."""
-        raw = self.estimate(obs, info)
-        return self.nav_pose.update(raw, self.map_to_odom, obs, dt_s), raw
-
-    @property
-    def refiner(self) -> ScanPoseRefiner | None:
-        """The scan-to-map refiner of the navigator's pose (None: off)."""
-        return self.nav_pose.refiner
-
-    @property
-    def smoother(self) -> MapOdomSmoother:
-        """The ``map -> odom`` smoother of the navigator's pose."""
-        return self.nav_pose.smoother
-
-    @property
-    def map_to_odom(self) -> NDArray[np.float64]:
-        """The current map -> odom transform of the pose source."""
-        return np.asarray(self.pose_source.map_to_odom, dtype=float)
-
-    @property
-    def navigation_map_to_odom(self) -> NDArray[np.float64]:
-        """The map -> odom the navigator's pose used last (refined and smoothed)."""
-        return self.nav_pose.map_to_odom
-
-
-class _PoseSourceAdapter:
-    """A :mod:`ackernav.localization.pose_source` source behind the stack's ``update(obs,
-    info) -> pose`` / ``reset_at(pose, obs)`` calls (the ground truth comes from ``info``)."""
+class PoseSourceAdapter:
+    """A :mod:`ackernav.localization.pose_source` source behind the missions' ``update(obs)
+    -> pose`` / ``reset_at(pose, obs)`` calls. ``truth`` (a callable returning the true pose)
+    is needed by the debugging ``ground_truth`` source only and exists only in simulation."""
 
     def __init__(self, name: str, grid: OccupancyGrid, profile: RobotProfile,
                  mount: NDArray[np.float64], rng: np.random.Generator,
-                 amcl: Mapping[str, Any] | None = None) -> None:
+                 amcl: Mapping[str, Any] | None = None,
+                 truth: Callable[[], Pose2D] | None = None,
+                 initial_sigma: tuple[float, float, float] = (0.2, 0.2, math.radians(5.0))
+                 ) -> None:
         from ackernav.config import from_mapping
         from ackernav.localization.options import AmclOptions
         from ackernav.localization.pose_source import make_pose_source
 
         self.name = name
-        self._truth: Pose2D | None = None
-        # The thesis set the initial pose by hand in RViz: 0.2 m and 5 deg standard deviations.
-        cov = np.diag([0.04, 0.04, math.radians(5.0) ** 2])
+        cov = np.diag(np.square(initial_sigma))
         options = from_mapping(AmclOptions, {"robot_model_type": "ackermann", **(amcl or {})},
                                source="stack", section="amcl_overrides")
-        self._source = make_pose_source(name, truth=self._true_pose, grid=grid,
+        self._source = make_pose_source(name, truth=truth, grid=grid,
                                         profile=profile, rng=rng, laser_mount=mount,
                                         initial_covariance=cov, options=options)
         self.last: Any = None
-
-    def _true_pose(self) -> Pose2D:
-        if self._truth is None:
-            raise ConfigError("pose_source ground_truth: no true pose yet (simulation only)")
-        return self._truth
 
     @property
     def map_to_odom(self) -> NDArray[np.float64]:
         """The source's map -> odom transform."""
         return np.asarray(self._source.map_to_odom, dtype=float)
 
-    def reset_at(self, pose: Pose2D, obs: Observation, info: SimInfo | None = None) -> None:
+    def reset_at(self, pose: Pose2D, obs: Observation) -> None:
         """Start at ``pose`` (map frame) given the observation of that moment."""
-        if info is not None:
-            self._truth = info.true_pose
         self._source.reset(pose, obs.odom, obs.scans[-1] if obs.scans else None)
 
-    def update(self, obs: Observation, info: SimInfo | None) -> NDArray[np.float64]:
+    def update(self, obs: Observation) -> NDArray[np.float64]:
         """The pose (map frame) after this tick's odometry and scans."""
-        if info is not None:
-            self._truth = info.true_pose
         est = self._source.update(obs.odom, obs.scans)
         self.last = est
         return np.asarray(est.pose.as_array(), dtype=float)
@@ -184,11 +129,29 @@ class NavParts:
     nominal_speed_mps: float
     nav_pose: NavigationPose | None = None
 
+    def navigation_pose(self, obs: Observation, dt_s: float
+                        ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """(pose the navigator drives on, the pose source's raw estimate), both in the map
+        frame, after a tick of ``dt_s`` seconds."""
+        raw = self.pose_source.update(obs)
+        if self.nav_pose is None:
+            return raw, raw
+        return self.nav_pose.update(raw, self.pose_source.map_to_odom, obs, dt_s), raw
+
+    @property
+    def navigation_map_to_odom(self) -> NDArray[np.float64]:
+        """The map -> odom the navigator's pose used last (refined and smoothed, or the pose
+        source's where ``nav_pose`` is None)."""
+        if self.nav_pose is None:
+            return self.pose_source.map_to_odom
+        return self.nav_pose.map_to_odom
+
 
 def build_navigation(grid: OccupancyGrid, profile: RobotProfile, options: StackOptions,
-                     seed: int, robot_pose: Pose2D) -> NavParts:
-    """Costmaps, planner, controller, navigator and pose source on ``grid`` for a robot near
-    ``robot_pose`` (map frame); everything :func:`build_stack` builds except the simulator."""
+                     seed: int, robot_pose: Pose2D,
+                     truth: Callable[[], Pose2D] | None = None) -> NavParts:
+    """Costmaps, planner, controller, navigator and (unreset) pose source on ``grid`` for a
+    robot near ``robot_pose`` (map frame). ``truth`` only for the ``ground_truth`` source."""
     from ackernav.control import make_controller
     from ackernav.planning import make_planner
 
@@ -230,9 +193,12 @@ def build_navigation(grid: OccupancyGrid, profile: RobotProfile, options: StackO
     mount = np.array([m.x_m, m.y_m, m.yaw_rad])
     if o.pose_source not in POSE_SOURCES:  # pragma: no cover - guarded by the options record
         raise ConfigError(f"pose_source: unknown {o.pose_source!r}; one of {POSE_SOURCES}")
-    source = _PoseSourceAdapter(o.pose_source, grid, profile, mount,
-                                np.random.default_rng(seed + 104729),
-                                dict(o.amcl_overrides))
+    if o.pose_source == "ground_truth" and truth is None:
+        raise ConfigError("pose_source: 'ground_truth' exists only in the simulator; use "
+                          "odometry or amcl on a robot")
+    source = PoseSourceAdapter(o.pose_source, grid, profile, mount,
+                               np.random.default_rng(seed + 104729), dict(o.amcl_overrides),
+                               truth, o.initial_pose_sigma)
     speed = float(getattr(getattr(controller, "options", None), "desired_linear_vel",
                           getattr(getattr(controller, "options", None), "vx_max", 0.5)))
     refiner = (ScanPoseRefiner(grid, o.scan_refiner) if o.scan_refiner.enabled
@@ -242,27 +208,6 @@ def build_navigation(grid: OccupancyGrid, profile: RobotProfile, options: StackO
               else replace(o.pose_smoother, enabled=False))
     nav_pose = NavigationPose(refiner, MapOdomSmoother(smooth), mount)
     return NavParts(grid, navigator, source, mount, speed, nav_pose)
-
-
-def build_stack(world: World, profile: RobotProfile, options: StackOptions, seed: int,
-                start: Pose2D | None = None) -> tuple[NavStack, Observation, SimInfo]:
-    """Build and reset the stack for one trial; returns it with the first observation."""
-    o = options
-    sim = Simulator(world, profile, SimOptions(noise=o.noise))
-    nominal = start or world.start_pose
-    obs, info = sim.reset(seed, start=nominal, perturb_start=o.perturb_start)
-    grid = rasterize_world(world, o.map_resolution_m)
-    parts = build_navigation(grid, profile, o, seed, nominal)
-    source = parts.pose_source
-    # Odometry starts from the exactly known (perturbed) start; AMCL from the nominal one
-    # with the by-hand covariance; the ground truth ignores it.
-    source.reset_at(nominal if o.pose_source == "amcl" else sim.odom_origin, obs, info)
-    nav_pose = parts.nav_pose
-    if nav_pose is None:  # pragma: no cover - build_navigation always builds one
-        raise ConfigError("build_navigation: no navigation pose pipeline")
-    stack = NavStack(world, profile, sim, grid, parts.navigator, o, source, parts.laser_mount,
-                     parts.nominal_speed_mps, nav_pose)
-    return stack, obs, info
 
 
 def stack_options(**kw: Any) -> StackOptions:

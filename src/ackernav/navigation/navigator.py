@@ -100,7 +100,9 @@ class NavigatorOptions:
     planner_frequency: float = opt(1.0, ge=0.0, le=50.0)
     local_costmap_update_frequency: float = opt(10.0, gt=0.0, le=100.0)
     global_costmap_update_frequency: float = opt(1.0, ge=0.0, le=50.0)
-    xy_goal_tolerance: float = opt(0.25, gt=0.0, le=10.0)
+    # Tighter than Nav2's 0.25 m: the checker sees the estimate, so stopping at its edge puts
+    # the true pose outside 0.25 m whenever localisation is a few centimetres off.
+    xy_goal_tolerance: float = opt(0.10, gt=0.0, le=10.0)
     yaw_goal_tolerance: float = opt(0.25, gt=0.0, le=math.pi)
     blocked_check_dist_m: float = opt(4.0, gt=0.0, le=50.0)
     blocked_replan_period_s: float = opt(0.25, ge=0.0, le=10.0)

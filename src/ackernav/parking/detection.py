@@ -46,15 +46,32 @@ class DetectedSlot:
 
 
 class SlotDetector(Protocol):
-    """Fed scans and poses while the robot drives along a row; reports free slots."""
+    """Fed scans and poses while the robot drives along a row; reports free slots. The
+    whole contract between a parking mission and its detector (like a Nav2 plugin's)."""
 
     @property
     def name(self) -> str:
         """Registry name of the detector."""
         ...
 
-    def update(self, scan: LaserScan, pose: NDArray[np.float64]) -> list[DetectedSlot]:
-        """Process one scan taken at base_link ``pose``; return slots newly found."""
+    @property
+    def min_parkable_length_m(self) -> float:
+        """The shortest slot it reports (inclusive)."""
+        ...
+
+    def update(self, scan: LaserScan, pose: NDArray[np.float64],
+               report: bool = True) -> list[DetectedSlot]:
+        """Process one scan taken at base_link ``pose``; return slots newly found (none when
+        ``report`` is False: the scan only refines what is known)."""
+        ...
+
+    def estimate(self, min_length_m: float | None = None) -> list[DetectedSlot]:
+        """The current estimate of every slot at least ``min_length_m`` long (default: the
+        reporting length), refined by everything seen since it was reported."""
+        ...
+
+    def points_near(self, xy: NDArray[np.float64], radius_m: float) -> NDArray[np.float64]:
+        """Obstacle points seen within ``radius_m`` of ``xy`` (frame of the poses fed)."""
         ...
 
     def reset(self) -> None:

@@ -39,6 +39,11 @@ class Manoeuvre(Protocol):
         """Forward/reverse switches so far."""
         ...
 
+    @property
+    def slot(self) -> DetectedSlot | None:
+        """The slot it parks in, as last estimated (None before ``start``)."""
+        ...
+
     def start(self, slot: DetectedSlot, pose: NDArray[np.float64], t_s: float) -> None:
         """Begin parking in ``slot`` (odometry frame) from base_link ``pose``."""
         ...

@@ -1,127 +1,20 @@
-"""Parking outcome classes of CONVENTIONS.md, computed from ground truth.
-
-First matching class wins: ``not_detected``, ``contact`` (with ``contact_side``),
-``partly_outside``, ``very_close``, ``slightly_deviated``, ``correct``. Offsets are measured
-from the footprint centre to the slot centre in the slot frame (x along the row, +y towards
-the aisle). The heading error is taken modulo pi: a robot parked facing either way along the
-row is aligned.
-"""
+"""The bounds of a correct park (CONVENTIONS), shared by the evaluator (on the truth) and
+the parking mission's own estimate of where it stands (on a robot)."""
 
 from __future__ import annotations
 
-import math
-from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Literal
 
 from ackernav.config import opt
-from ackernav.geometry.footprint import Footprint
-from ackernav.geometry.se2 import Pose2D, relative
-from ackernav.world.model import Slot, World
 
-__all__ = ["OUTCOME_CLASSES", "ContactRecord", "OutcomeBounds", "ParkingOutcome", "class_counts",
-           "classify",
-           "contact_side", "slot_offsets"]
-
-OUTCOME_CLASSES = ("not_detected", "contact", "partly_outside", "very_close",
-                   "slightly_deviated", "correct")
-OutcomeClass = Literal["not_detected", "contact", "partly_outside", "very_close",
-                       "slightly_deviated", "correct"]
+__all__ = ["OutcomeBounds"]
 
 
 @dataclass(frozen=True)
 class OutcomeBounds:
-    """Thresholds of the classes (CONVENTIONS.md)."""
+    """Thresholds of the classes: a ``correct`` parallel park and ``very_close``."""
 
     correct_heading_deg: float = opt(3.0, gt=0.0, le=90.0)
     correct_lateral_m: float = opt(0.05, gt=0.0, le=1.0)
     correct_longitudinal_m: float = opt(0.10, gt=0.0, le=2.0)
     very_close_m: float = opt(0.03, ge=0.0, le=1.0)
-
-
-@dataclass(frozen=True)
-class ContactRecord:
-    """A touch during the trial: which obstacle (name, kind)."""
-
-    obstacle: str
-    kind: str
-
-
-@dataclass(frozen=True)
-class ParkingOutcome:
-    """The class of one parking trial and the measured offsets."""
-
-    outcome: OutcomeClass
-    slot: str | None
-    heading_error_deg: float
-    lateral_offset_m: float
-    longitudinal_offset_m: float
-    min_clearance_m: float
-    contact_side: str | None = None
-
-    @property
-    def completed(self) -> bool:
-        """Classes 3-6 (the robot ended in or by the slot without contact)."""
-        return self.outcome in ("partly_outside", "very_close", "slightly_deviated", "correct")
-
-
-def contact_side(kind: str) -> str:
-    """back (kerb wall), side (slot ends: separators, parked objects) or front (aisle)."""
-    if kind == "kerb":
-        return "back"
-    if kind in ("separator", "parked"):
-        return "side"
-    return "front"
-
-
-def slot_offsets(slot: Slot, footprint: Footprint, pose: Pose2D) -> tuple[float, float, float]:
-    """(longitudinal m, lateral m, heading error deg mod 180) of the footprint centre."""
-    centre = footprint.center_at(pose.as_array())
-    rel = relative(slot.pose.as_array(), centre)
-    err = (float(rel[2]) + math.pi / 2) % math.pi - math.pi / 2
-    return float(rel[0]), float(rel[1]), math.degrees(err)
-
-
-def classify(world: World, footprint: Footprint, final_pose: Pose2D,
-             contacts: Sequence[ContactRecord], detected: bool, slot: Slot | None = None,
-             bounds: OutcomeBounds | None = None) -> ParkingOutcome:
-    """Classify a trial from ground truth: final pose, contacts and whether a slot was
-    reported. ``slot`` defaults to the slot nearest the final footprint centre."""
-    b = bounds or OutcomeBounds()
-    centre = footprint.center_at(final_pose.as_array())
-    if slot is None and world.slots:
-        slot = min(world.slots, key=lambda s: math.hypot(s.pose.x - centre[0],
-                                                         s.pose.y - centre[1]))
-    poly = footprint.polygon_at(final_pose.as_array())
-    clearance = min((ob.distance(poly) for ob in world.obstacles), default=math.inf)
-    if slot is None:
-        return ParkingOutcome("not_detected" if not detected else "partly_outside", None,
-                              math.nan, math.nan, math.nan, clearance)
-    lon, lat, head = slot_offsets(slot, footprint, final_pose)
-
-    def out(cls: OutcomeClass, side: str | None = None) -> ParkingOutcome:
-        return ParkingOutcome(cls, slot.name if slot else None, head, lat, lon, clearance, side)
-
-    if not detected:
-        return out("not_detected")
-    if contacts:
-        return out("contact", contact_side(contacts[0].kind))
-    if not slot.polygon().buffer(1e-9).contains(poly):
-        return out("partly_outside")
-    if clearance < b.very_close_m:
-        return out("very_close")
-    if (abs(head) <= b.correct_heading_deg and abs(lat) <= b.correct_lateral_m
-            and abs(lon) <= b.correct_longitudinal_m):
-        return out("correct")
-    return out("slightly_deviated")
-
-
-def class_counts(outcomes: Sequence[ParkingOutcome]) -> dict[str, int]:
-    """Counts per class, every class present (zeros included)."""
-    counts = dict.fromkeys(OUTCOME_CLASSES, 0)
-    for o in outcomes:
-        counts[o.outcome] += 1
-    return counts
-
-
-

@@ -251,7 +251,12 @@ class ScanGapsDetector:
         prof = self._lat_hits[lo:hi]
         return lo + int(np.argmax(prof))
 
-    def estimate(self, stamp_ns: int = 0, min_length_m: float | None = None
+    @property
+    def min_parkable_length_m(self) -> float:
+        """The shortest slot reported (the options' acceptance length)."""
+        return float(self.options.min_length_m)
+
+    def estimate(self, min_length_m: float | None = None, stamp_ns: int = 0
                  ) -> list[DetectedSlot]:
         """Every complete, acceptable slot seen so far, with its current best estimate;
         ``min_length_m`` (default: the options' acceptance length) lets a manoeuvre already

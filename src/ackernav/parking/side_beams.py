@@ -76,8 +76,22 @@ class SideBeamsDetector:
             return math.nan
         return float(scan.ranges[i])
 
-    def update(self, scan: LaserScan, pose: NDArray[np.float64]) -> list[DetectedSlot]:
-        """One cycle; returns the slots found in this cycle."""
+    @property
+    def min_parkable_length_m(self) -> float:
+        """The shortest gap reported."""
+        return float(self.options.min_length_m)
+
+    def estimate(self, min_length_m: float | None = None) -> list[DetectedSlot]:
+        """Nothing: the thesis's detector keeps no memory to re-estimate a slot from."""
+        return []
+
+    def points_near(self, xy: NDArray[np.float64], radius_m: float) -> NDArray[np.float64]:
+        """Nothing: the side beams keep no obstacle memory."""
+        return np.zeros((0, 2))
+
+    def update(self, scan: LaserScan, pose: NDArray[np.float64],
+               report: bool = True) -> list[DetectedSlot]:
+        """One cycle; returns the slots found in this cycle (none unless ``report``)."""
         p = np.asarray(pose, dtype=float)
         if self._last is not None:
             self._travel_m += math.hypot(p[0] - self._last[0], p[1] - self._last[1])
@@ -86,7 +100,7 @@ class SideBeamsDetector:
         for side, st in self._state.items():
             angle = math.pi / 2 if side == "left" else -math.pi / 2
             slot = self._side(st, self._beam(scan, angle), p, side, scan.stamp_ns)  # type: ignore[arg-type]
-            if slot is not None:
+            if slot is not None and report:
                 out.append(slot)
         return out
 

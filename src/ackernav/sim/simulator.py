@@ -16,6 +16,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import NDArray
 
 from ackernav.geometry.se2 import Pose2D
 from ackernav.robot.interface import LaserScan, Observation, SteerCommand, Twist
@@ -49,6 +50,7 @@ class SimInfo:
     commanded: ClampedCommand
     clamped: bool
     timed_out: bool = False
+    agents: NDArray[np.float64] | None = None   # (N, 3) true x, y, radius of the pedestrians
 
 
 def _clamp(command: Twist | SteerCommand, profile: RobotProfile) -> ClampedCommand:
@@ -256,16 +258,29 @@ class Simulator:
         return Observation(stamp, self._odom.record(stamp), scans)
 
     def _info(self, contacts: tuple[Contact, ...], timed_out: bool) -> SimInfo:
+        agents = (self._world.agent_circles_at(self.time_s - self._agent_wait)
+                  if self._world.agents else None)
         return SimInfo(self.time_s, Pose2D(self._x, self._y, self._yaw), self._start, contacts,
-                       self._steer, self._v, self._cmd, self._cmd.clamped, timed_out)
+                       self._steer, self._v, self._cmd, self._cmd.clamped, timed_out, agents)
 
 
 class SimRobot:
-    """The Simulator behind the ``Robot`` protocol; ground truth stays in ``last_info``."""
+    """The Simulator behind the ``Robot`` protocol; ground truth stays in ``last_info`` (for
+    the evaluator and the debugging ``ground_truth`` pose source, never for a mission)."""
 
     def __init__(self, sim: Simulator) -> None:
         self.sim = sim
         self.last_info: SimInfo | None = None
+
+    def reset(self, seed: int, start: Pose2D | None = None,
+              perturb_start: bool = False) -> Observation:
+        """Start an episode (:meth:`Simulator.reset`); the truth goes to ``last_info``."""
+        obs, self.last_info = self.sim.reset(seed, start=start, perturb_start=perturb_start)
+        return obs
+
+    def true_pose(self) -> Pose2D:
+        """The true base_link pose now (the ``ground_truth`` pose source: debugging only)."""
+        return self.sim.true_pose
 
     @property
     def profile(self) -> RobotProfile:

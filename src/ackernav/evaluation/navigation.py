@@ -1,0 +1,248 @@
+"""A simulated navigation trial, judged on the truth.
+
+:func:`run_navigation` is a pure function of (scenario, configuration, seed): it builds the
+``SimRobot`` and the go-to-goal mission (the same mission :func:`ackernav.missions.goto.drive`
+runs on a robot), runs them with the one loop, and classifies the trial with the outcome
+classes of CONVENTIONS (docs/outcomes.md) on the TRUE final pose: ``reached_clean``,
+``reached_after_stop``, ``reached_after_recovery``, ``failed``. The mission's own status is
+reported beside it (``mission_status``).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ackernav.config import opt
+from ackernav.errors import ConfigError
+from ackernav.evaluation.truth import TruthLog
+from ackernav.geometry.se2 import Pose2D
+from ackernav.io import write_json
+from ackernav.missions.common import load_static_map
+from ackernav.missions.goto import NavigateMission, run_navigate
+from ackernav.missions.metrics import cross_track_error, path_length, steer_reversals
+from ackernav.missions.stack import StackOptions
+from ackernav.robot.interface import Observation, SteerCommand, Twist
+from ackernav.robot.profile import RobotProfile
+from ackernav.sim import SimOptions, Simulator
+from ackernav.sim.simulator import SimRobot
+from ackernav.world.model import World
+
+__all__ = ["NavigationJudge", "NavigationRequest", "TimeBudget", "judge_navigation",
+           "run_navigation"]
+
+
+@dataclass(frozen=True)
+class NavigationJudge:
+    """The evaluator's thresholds (CONVENTIONS: Nav2's default goal tolerances)."""
+
+    xy_tolerance_m: float = opt(0.25, gt=0.0, le=10.0)
+    yaw_tolerance_rad: float = opt(0.25, gt=0.0, le=math.pi)
+    long_stop_s: float = opt(1.0, gt=0.0, doc="a stop longer than this is not 'clean'")
+    stop_speed_mps: float = opt(0.02, gt=0.0, doc="true |v| below this is standing")
+
+
+@dataclass(frozen=True)
+class NavigationRequest:
+    """One navigation trial: scenario, goal or route, stack options and seed.
+
+    The trial ends ``failed`` when not reached within ``time_factor`` times the time of the
+    planned route at the controller's nominal speed (at least ``min_time_s``, at most
+    ``max_time_s``). ``perturb_start`` draws the true start around the nominal one (the
+    noise profile's start ranges); the robot is told the nominal start."""
+
+    world: World
+    profile: RobotProfile
+    options: StackOptions
+    seed: int = 0
+    route: str | None = None
+    goal: Pose2D | None = None
+    start: Pose2D | None = None
+    time_factor: float = 3.0
+    min_time_s: float = 30.0
+    max_time_s: float = 1200.0
+    perturb_start: bool = True
+    judge: NavigationJudge = NavigationJudge()
+
+
+class TimeBudget:
+    """A step observer ending the run once ``factor`` x the planned route's time at the
+    nominal speed has passed (the whole route, all legs; the mission's plan lengths are not
+    truth)."""
+
+    def __init__(self, mission: NavigateMission, factor: float, min_s: float) -> None:
+        self.mission, self.factor, self.min_s = mission, factor, min_s
+
+    def deadline_s(self) -> float:
+        """The budget so far (grows as later legs are planned)."""
+        m = self.mission
+        if m.planned_length_m <= 0.0:
+            return math.inf
+        return max(self.min_s, self.factor * m.planned_length_m / m.nominal_speed_mps)
+
+    def observe(self, t_s: float, obs: Observation, cmd: Twist | SteerCommand) -> str | None:
+        """Stop when over budget."""
+        if t_s > self.deadline_s():
+            return f"timeout after {t_s:.1f} s (budget {self.deadline_s():.1f} s)"
+        return None
+
+
+def _goal_and_start(req: NavigationRequest) -> tuple[Pose2D, Pose2D, tuple[Pose2D, ...]]:
+    w = req.world
+    if req.route is not None:
+        r = w.route(req.route)
+        return r.goal, req.start or r.start, r.waypoints
+    if req.goal is None:
+        raise ConfigError("navigation needs a --goal or a --route")
+    return req.goal, req.start or w.start_pose, ()
+
+
+def _validate_goal(world: World, profile: RobotProfile, goal: Pose2D) -> None:
+    poly = profile.footprint.polygon_at(goal.as_array())
+    if not world.is_free(poly):
+        raise ConfigError(f"goal {goal}: the robot's footprint there touches an obstacle")
+
+
+def run_navigation(req: NavigationRequest, out_dir: Path | None = None, *, gif: bool = False,
+                   record: bool = False, live: Any = None) -> dict[str, Any]:
+    """Run one trial; return its summary record (JSON-ready)."""
+    goal, start, waypoints = _goal_and_start(req)
+    _validate_goal(req.world, req.profile, goal)
+    o = req.options
+    sim = Simulator(req.world, req.profile, SimOptions(noise=o.noise))
+    robot = SimRobot(sim)
+    first = robot.reset(req.seed, start=start, perturb_start=req.perturb_start)
+    log = TruthLog(robot, req.world, req.profile, first)
+    grid = load_static_map(req.world, o.map_resolution_m)   # the exact map source
+    sink = _sink(out_dir, record, live, req.profile)
+    truth = robot.true_pose if o.pose_source == "ground_truth" else None
+    budget: list[TimeBudget] = []
+
+    def observers(mission: NavigateMission) -> list[Any]:
+        budget.append(TimeBudget(mission, req.time_factor, req.min_time_s))
+        return [log, budget[0]]
+
+    try:
+        mission, result = run_navigate(
+            robot, grid, goal, o, initial_pose=start, waypoints=waypoints, seed=req.seed,
+            initial_observation=first, sink=sink, max_time_s=req.max_time_s,
+            observer_factory=observers, truth=truth)
+    finally:
+        if sink is not None:
+            sink.close()
+    summary = judge_navigation(req, mission, log, result.end_reason, result.time_s)
+    summary.update({"scenario": req.world.name, "route": req.route,
+                    "goal": [goal.x, goal.y, goal.yaw], "start": [start.x, start.y, start.yaw],
+                    "seed": req.seed, "noise": o.noise, "map_source": "exact",
+                    "sim_time_s": result.time_s, "wall_s": result.wall_s,
+                    "realtime_factor": (result.time_s / result.wall_s if result.wall_s > 0
+                                        else None)})
+    if out_dir is not None:
+        plan = mission.paths[-1][1].poses if mission.paths else None
+        _write_run(out_dir, summary, req.world, log.trace(plan), gif)
+    return summary
+
+
+def judge_navigation(req: NavigationRequest, mission: NavigateMission, log: TruthLog,
+                     end_reason: str, t_s: float) -> dict[str, Any]:
+    """The trial's outcome and true errors (CONVENTIONS' navigation classes)."""
+    j = req.judge
+    goal = mission.goal
+    final = log.final_pose
+    err = math.hypot(final.x - goal.x, final.y - goal.y)
+    yaw_err = abs(math.remainder(final.yaw - goal.yaw, 2 * math.pi))
+    rep = mission.report()
+    dt = mission.dt_s
+    stop = log.longest_stop_s(dt, j.stop_speed_mps)
+    within = err <= j.xy_tolerance_m and yaw_err <= j.yaw_tolerance_rad
+    if log.contacts:
+        outcome, reason = "failed", f"contact with {log.contacts[0].obstacle}"
+    elif mission.status == "succeeded" and within:
+        reason = ""
+        outcome = ("reached_after_recovery" if rep["recovery_count"] else
+                   "reached_after_stop" if stop > j.long_stop_s else "reached_clean")
+    elif mission.status == "succeeded":
+        outcome, reason = "failed", (f"claims the goal but stands {err:.2f} m / "
+                                     f"{math.degrees(yaw_err):.1f} deg off it")
+    elif mission.status == "failed":
+        outcome, reason = "failed", rep["failure_reason"]
+    else:
+        outcome, reason = "failed", end_reason
+    true = log.true_poses
+    dist = path_length(true)
+    truth_err, nav_err, xte_true = _estimate_errors(mission, true)
+    steer = np.asarray(log.steers)
+    rev = steer_reversals(steer)
+    return {
+        **rep,
+        "outcome": outcome, "reached": outcome.startswith("reached"),
+        "failure_reason": reason, "end_reason": end_reason,
+        "actual_start": [log.start.x, log.start.y, log.start.yaw],
+        "final_pose": [final.x, final.y, final.yaw],
+        "true_final_error_m": err, "true_final_yaw_error_deg": math.degrees(yaw_err),
+        "collision_count": len({c.obstacle for c in log.contacts}),
+        "contacts": log.contact_records(),
+        "longest_stop_s": stop,
+        "time_to_goal_s": t_s if outcome.startswith("reached") else None,
+        "path_length_m": dist,
+        "cross_track_rms_true_m": _rms(xte_true),
+        "localization_rms_m": _rms(truth_err), "localization_max_m": _max(truth_err),
+        "navigation_pose_rms_m": _rms(nav_err), "navigation_pose_max_m": _max(nav_err),
+        "steer_reversals": rev, "steer_reversals_per_10m": 10.0 * rev / max(dist, 1e-9),
+        "min_clearance_m": log.min_clearance_m(),
+        "min_agent_distance_m": log.min_agent_distance_m,
+    }
+
+
+def _rms(v: list[float]) -> float | None:
+    return float(np.sqrt(np.mean(np.square(v)))) if v else None
+
+
+def _max(v: list[float]) -> float | None:
+    return float(np.max(v)) if v else None
+
+
+def _estimate_errors(mission: NavigateMission, true: np.ndarray
+                     ) -> tuple[list[float], list[float], list[float]]:
+    """Per tick: raw estimate vs truth, navigator's pose vs truth, and the true pose's
+    distance from the path the navigator followed at that tick."""
+    raw_err, nav_err, xte = [], [], []
+    paths = mission.paths
+    k_path = -1
+    for k, (raw, pose) in enumerate(mission.estimates):
+        if k >= len(true):
+            break
+        tx, ty = true[k, 0], true[k, 1]
+        raw_err.append(math.hypot(raw[0] - tx, raw[1] - ty))
+        nav_err.append(math.hypot(pose[0] - tx, pose[1] - ty))
+        while k_path + 1 < len(paths) and paths[k_path + 1][0] <= k:
+            k_path += 1
+        if k_path >= 0:
+            xte.append(cross_track_error(true[k, :2], paths[k_path][1].poses[:, :2]))
+    return raw_err, nav_err, xte
+
+
+def _sink(out_dir: Path | None, record: bool, live: Any, profile: RobotProfile) -> Any:
+    if out_dir is None and live is None:
+        return None
+    if not record and live is None:
+        return None
+    from ackernav.interop.run_sink import RunSink
+
+    return RunSink(out_dir if record else None, record=record, live=live)
+
+
+def _write_run(out_dir: Path, summary: dict[str, Any], world: World, trace: Any,
+               gif: bool) -> None:
+    out_dir.mkdir(parents=True, exist_ok=True)
+    write_json(out_dir / "summary.json", summary)
+    trace.save(out_dir / "trace.npz")
+    from ackernav.viz.run import save_run_gif, save_run_png
+
+    save_run_png(world, trace, out_dir / "run.png")
+    if gif:
+        save_run_gif(world, trace, out_dir / "run.gif")

@@ -1,0 +1,125 @@
+"""Parking outcome classes (docs/outcomes.md), computed from the truth.
+
+First matching class wins: ``contact`` (with ``contact_side``), ``none_found_ok`` (no
+parkable free slot existed and none was reported: a success), ``not_detected``, ``aborted``
+(the manoeuvre or the mission gave up), ``partly_outside`` (finished, not inside),
+``very_close``, ``slightly_deviated``, ``correct``. Offsets are measured
+from the footprint centre to the slot centre in the slot frame (x along the row, +y towards
+the aisle). The heading error is taken modulo pi: a robot parked facing either way along the
+row is aligned.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Literal
+
+from ackernav.geometry.footprint import Footprint
+from ackernav.geometry.se2 import Pose2D, relative
+from ackernav.parking.outcome import OutcomeBounds
+from ackernav.world.model import Slot, World
+
+__all__ = ["COMPLETED_CLASSES", "OUTCOME_CLASSES", "SUCCESS_CLASSES", "ContactRecord",
+           "ParkingOutcome", "class_counts", "classify", "contact_side", "slot_offsets"]
+
+OUTCOME_CLASSES = ("contact", "none_found_ok", "not_detected", "aborted", "partly_outside",
+                   "very_close", "slightly_deviated", "correct")
+OutcomeClass = Literal["contact", "none_found_ok", "not_detected", "aborted",
+                       "partly_outside", "very_close", "slightly_deviated", "correct"]
+#: The classes in which the manoeuvre finished (``completed``).
+COMPLETED_CLASSES = ("partly_outside", "very_close", "slightly_deviated", "correct")
+#: The classes that count as a success of the trial.
+SUCCESS_CLASSES = ("none_found_ok", "correct")
+
+
+@dataclass(frozen=True)
+class ContactRecord:
+    """A touch during the trial: which obstacle (name, kind)."""
+
+    obstacle: str
+    kind: str
+
+
+@dataclass(frozen=True)
+class ParkingOutcome:
+    """The class of one parking trial and the measured offsets."""
+
+    outcome: OutcomeClass
+    slot: str | None
+    heading_error_deg: float
+    lateral_offset_m: float
+    longitudinal_offset_m: float
+    min_clearance_m: float
+    contact_side: str | None = None
+
+    @property
+    def completed(self) -> bool:
+        """The manoeuvre finished without contact (classes 5-8)."""
+        return self.outcome in COMPLETED_CLASSES
+
+
+def contact_side(kind: str) -> str:
+    """back (kerb wall), side (slot ends: separators, parked objects) or front (aisle)."""
+    if kind == "kerb":
+        return "back"
+    if kind in ("separator", "parked"):
+        return "side"
+    return "front"
+
+
+def slot_offsets(slot: Slot, footprint: Footprint, pose: Pose2D) -> tuple[float, float, float]:
+    """(longitudinal m, lateral m, heading error deg mod 180) of the footprint centre."""
+    centre = footprint.center_at(pose.as_array())
+    rel = relative(slot.pose.as_array(), centre)
+    err = (float(rel[2]) + math.pi / 2) % math.pi - math.pi / 2
+    return float(rel[0]), float(rel[1]), math.degrees(err)
+
+
+def classify(world: World, footprint: Footprint, final_pose: Pose2D,
+             contacts: Sequence[ContactRecord], detected: bool, slot: Slot | None = None,
+             bounds: OutcomeBounds | None = None, *, parkable_exists: bool = True,
+             finished: bool = True) -> ParkingOutcome:
+    """Classify a trial from the truth: final pose, contacts, whether a slot was reported,
+    whether a parkable free slot existed, and whether the manoeuvre finished (False: it or
+    the mission gave up). ``slot`` defaults to the slot nearest the final footprint centre."""
+    b = bounds or OutcomeBounds()
+    centre = footprint.center_at(final_pose.as_array())
+    if slot is None and world.slots:
+        slot = min(world.slots, key=lambda s: math.hypot(s.pose.x - centre[0],
+                                                         s.pose.y - centre[1]))
+    poly = footprint.polygon_at(final_pose.as_array())
+    clearance = min((ob.distance(poly) for ob in world.obstacles), default=math.inf)
+    nan = math.nan
+    lon, lat, head = (nan, nan, nan) if slot is None else slot_offsets(slot, footprint,
+                                                                      final_pose)
+
+    def out(cls: OutcomeClass, side: str | None = None) -> ParkingOutcome:
+        return ParkingOutcome(cls, slot.name if slot else None, head, lat, lon, clearance, side)
+
+    if contacts:
+        return out("contact", contact_side(contacts[0].kind))
+    if not detected:
+        return out("not_detected" if parkable_exists else "none_found_ok")
+    if not finished:
+        return out("aborted")
+    if slot is None or not slot.polygon().buffer(1e-9).contains(poly):
+        return out("partly_outside")
+    if clearance < b.very_close_m:
+        return out("very_close")
+    if (abs(head) <= b.correct_heading_deg and abs(lat) <= b.correct_lateral_m
+            and abs(lon) <= b.correct_longitudinal_m):
+        return out("correct")
+    return out("slightly_deviated")
+
+
+def class_counts(outcomes: Sequence[ParkingOutcome]) -> dict[str, int]:
+    """Counts per class, every class present (zeros included)."""
+    counts = dict.fromkeys(OUTCOME_CLASSES, 0)
+    for o in outcomes:
+        counts[o.outcome] += 1
+    return counts
+
+
+

@@ -1,0 +1,173 @@
+"""The one mission loop: a :class:`Mission` ticked over any ``Robot``.
+
+A mission is robot-agnostic: ``start(observation)`` once, then ``tick(t_s, observation) ->
+command`` at the control rate until ``done``. :func:`run_mission` is the only loop that
+drives a robot: the simulator (``SimRobot``), the Hunter over CAN (``CanRobot``) and the ROS 2
+node all run missions through it, so a simulated experiment runs exactly the code the robot
+runs. Observers see each step after it happened (recording, live view, and in simulation the
+evaluator, which alone reads the truth kept by the ``SimRobot``); an observer may end the run
+(a contact, a time budget), as Gymnasium's ``terminated`` comes from the environment.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from typing import Any, Protocol
+
+import numpy as np
+
+from ackernav.config import opt
+from ackernav.errors import AckernavError, ConfigError
+from ackernav.robot.interface import Observation, Robot, SteerCommand, Twist
+
+__all__ = ["Mission", "NoScansError", "RunOptions", "RunResult", "SinkObserver", "StepObserver",
+           "TickHook", "run_mission"]
+
+Command = Twist | SteerCommand
+
+
+class NoScansError(AckernavError):
+    """The robot delivered no laser scan for too long: the mission needs a laser."""
+
+
+class Mission(Protocol):
+    """One task for one robot: navigate, park, unpark, map. It sees only observations (scans,
+    odometry, time) and its own configuration (profile, map, request), never the truth."""
+
+    @property
+    def name(self) -> str:
+        """What the mission does (``navigate``, ``park``, ...), for messages."""
+        ...
+
+    @property
+    def done(self) -> bool:
+        """True once the mission has finished (succeeded, given up or found nothing)."""
+        ...
+
+    @property
+    def status(self) -> str:
+        """The mission's own verdict: ``active``, ``succeeded``, ``failed``, ``aborted``,
+        ``none_found`` (the evaluator judges it against the truth)."""
+        ...
+
+    def start(self, obs: Observation) -> None:
+        """Begin from the robot's first observation."""
+        ...
+
+    def tick(self, t_s: float, obs: Observation) -> Twist | SteerCommand:
+        """The command for the next control period, given the newest observation."""
+        ...
+
+    def record(self, sink: Any, obs: Observation, cmd: Twist | SteerCommand) -> None:
+        """Write this tick's topics to a RunSink (scans, odom, tf, plans, costmaps...)."""
+        ...
+
+    def report(self) -> dict[str, Any]:
+        """The mission's own summary (JSON-ready): status, reason, estimates."""
+        ...
+
+
+class StepObserver(Protocol):
+    """Sees every step after it happened; returns True to end the run (with a reason)."""
+
+    def observe(self, t_s: float, obs: Observation, cmd: Twist | SteerCommand) -> str | None:
+        """``t_s`` is the time after the step, ``cmd`` the command that was applied; return
+        a reason to stop the run (``"contact"``, ``"time budget"``) or None to go on."""
+        ...
+
+
+@dataclass(frozen=True)
+class RunOptions:
+    """Control period and limits of one run."""
+
+    dt_s: float = opt(0.05, gt=0.0, le=1.0, doc="control period (20 Hz)")
+    max_time_s: float = opt(300.0, gt=0.0, doc="the run ends after this much robot time")
+    scan_timeout_s: float = opt(2.0, gt=0.0, doc="no scan for this long: NoScansError")
+    needs_scans: bool = opt(True, doc="missions without a laser (a scripted drive) say False")
+
+
+@dataclass(frozen=True)
+class RunResult:
+    """How the loop ended: robot time, ticks, odometry distance and why it stopped."""
+
+    time_s: float
+    ticks: int
+    end_reason: str           # "mission done", "timeout after ...", or an observer's reason
+    odometry_distance_m: float
+    wall_s: float
+
+    @property
+    def timed_out(self) -> bool:
+        """The run hit ``max_time_s`` before the mission finished."""
+        return self.end_reason.startswith("timeout")
+
+
+TickHook = Callable[[float, Observation, Command], None]
+
+
+def _check(options: RunOptions) -> None:
+    if not (math.isfinite(options.max_time_s) and options.max_time_s > 0):
+        raise ConfigError(f"max_time_s: must be a positive number, got {options.max_time_s}")
+    if not (math.isfinite(options.dt_s) and options.dt_s > 0):
+        raise ConfigError(f"dt_s: must be a positive number, got {options.dt_s}")
+
+
+def run_mission(robot: Robot, mission: Mission, options: RunOptions | None = None, *,
+                initial_observation: Observation | None = None,
+                observers: Sequence[StepObserver] = (),
+                on_tick: TickHook | None = None) -> RunResult:
+    """Tick ``mission`` on ``robot`` until it is done, an observer ends the run, or
+    ``max_time_s`` of robot time passed. ``initial_observation`` is the robot's newest one
+    (default: a zero-length step with a zero command); ``on_tick(t, obs, cmd)`` sees each
+    command before it is sent. The robot is stopped at the end, also on errors."""
+    o = options or RunOptions()
+    _check(o)
+    t_wall = time.perf_counter()
+    ticks, t, travelled, last_scan_t = 0, 0.0, 0.0, 0.0
+    reason = ""
+    try:
+        obs = initial_observation or robot.step(Twist(0.0, 0.0), 0.0)
+        mission.start(obs)
+        while ticks * o.dt_s < o.max_time_s - 1e-9:
+            if obs.scans:
+                last_scan_t = t
+            elif o.needs_scans and t - last_scan_t > o.scan_timeout_s:
+                raise NoScansError(
+                    f"{mission.name}: no laser scan for {o.scan_timeout_s} s: the mission "
+                    "needs a laser (on the Hunter: --laser ros2 with urg_node publishing "
+                    "/scan); robot stopped")
+            cmd = mission.tick(t, obs)
+            if mission.done:
+                reason = "mission done"
+                break
+            if on_tick is not None:
+                on_tick(t, obs, cmd)
+            prev = obs.odom.pose
+            obs = robot.step(cmd, o.dt_s)
+            ticks += 1
+            t = ticks * o.dt_s
+            travelled += float(np.hypot(*(obs.odom.pose[:2] - prev[:2])))
+            stops = [r for r in (ob.observe(t, obs, cmd) for ob in observers) if r]
+            if stops:
+                reason = stops[0]
+                break
+        else:
+            reason = f"timeout after {t:.1f} s"
+    finally:
+        robot.stop()
+    return RunResult(t, ticks, reason, travelled, time.perf_counter() - t_wall)
+
+
+class SinkObserver:
+    """Records each step through the mission's ``record`` into a RunSink."""
+
+    def __init__(self, sink: Any, mission: Mission) -> None:
+        self.sink, self.mission = sink, mission
+
+    def observe(self, t_s: float, obs: Observation, cmd: Twist | SteerCommand) -> str | None:
+        """Write the step; never ends the run."""
+        self.mission.record(self.sink, obs, cmd)
+        return None
