@@ -32,8 +32,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def _one(controller: str, args: argparse.Namespace) -> dict[str, Any]:
     from ackernav.config import from_mapping
+    from ackernav.evaluation.navigation import NavigationRequest, run_navigation
     from ackernav.geometry.se2 import parse_pose
-    from ackernav.missions.goto import NavigationRequest, run_navigation
     from ackernav.missions.stack import StackOptions
     from ackernav.robot.profile import load_profile
     from ackernav.world import load_world

@@ -75,7 +75,8 @@ def _log(name: str, args: argparse.Namespace) -> dict[str, Any]:
 
 def _drive(spec: str, args: argparse.Namespace) -> dict[str, Any]:
     from ackernav.maps.raster import rasterize_world
-    from ackernav.missions.mapping import MappingOptions, map_agreement, run_mapping
+    from ackernav.evaluation.mapping import map_agreement, run_mapping
+    from ackernav.missions.mapping import MappingOptions
     from ackernav.world import load_world
 
     scene, _, route = spec.partition(":")

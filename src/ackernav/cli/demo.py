@@ -34,7 +34,7 @@ def register(commands: Commands) -> None:
 
 def _demo(args: argparse.Namespace) -> int:
     from ackernav.cli.park import run_parking_with_sink
-    from ackernav.missions.park import ParkingRequest
+    from ackernav.evaluation.parking import ParkingRequest
     from ackernav.robot import load_profile
     from ackernav.world import load_world
 
@@ -59,4 +59,4 @@ def _demo(args: argparse.Namespace) -> int:
              f"{summary['longitudinal_offset_m']:+.3f} m), {summary['gear_changes']} gear "
              f"changes, manoeuvre {summary['time_s'] or 0:.1f} s; run folder: {args.out}")
     emit(summary, args.json, human)
-    return 0 if summary["completed"] else 1
+    return 0 if summary["success"] else 1

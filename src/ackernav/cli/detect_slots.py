@@ -6,16 +6,14 @@ from __future__ import annotations
 
 import argparse
 import math
-import time
 from typing import Any
 
 import numpy as np
-from numpy.typing import NDArray
 
 from ackernav.cli._common import Commands, add_bag_topic_arguments, emit
 from ackernav.cli.park import add_trial_arguments, check_common_args, check_rows
 
-__all__ = ["register", "run_slot_search"]
+__all__ = ["register"]
 
 _DETECTORS = ("scan_gaps", "side_beams")
 
@@ -32,108 +30,6 @@ def _aisle_goal(world: Any) -> Any:
     from ackernav.missions.park import aisle_goal
 
     return aisle_goal(world)
-
-
-def run_slot_search(world: Any, profile: Any, sides: tuple[str, ...], *,
-                    detector: str = "scan_gaps", pose_source: str = "amcl",
-                    noise: str = "default", seed: int = 0, max_time_s: float = 180.0,
-                    search_speed_mps: float = 0.4) -> dict[str, Any]:
-    """Drive to the aisle end as the parking mission's search does, feeding the detector
-    (scan_gaps on laser odometry, side_beams on wheel odometry); list every slot reported,
-    its map-frame pose (through the pose source's estimate when it was reported) and what
-    the scene says about it."""
-    from ackernav.errors import ConfigError
-    from ackernav.geometry.se2 import compose, inverse
-    from ackernav.missions.stack import StackOptions, build_stack
-    from ackernav.parking.scan_gaps import ScanGapsDetector
-    from ackernav.parking.side_beams import SideBeamsDetector, SideBeamsOptions
-    from ackernav.slam.laser_odometry import LaserOdometry
-
-    if detector not in _DETECTORS:
-        raise ConfigError(f"--detector: unknown {detector!r}; one of {', '.join(_DETECTORS)}")
-    t_wall = time.perf_counter()
-    opts = StackOptions(controller="rpp", pose_source=pose_source, noise=noise,
-                        controller_overrides=(("desired_linear_vel", search_speed_mps),))
-    stack, obs, info = build_stack(world, profile, opts, seed)
-    sim, nav = stack.sim, stack.navigator
-    origin = sim.odom_origin.as_array()            # ground truth: evaluation only
-    lo = LaserOdometry(stack.laser_mount)
-    ours = detector == "scan_gaps"
-    det: Any = (ScanGapsDetector(sides=sides) if ours  # type: ignore[arg-type]
-                else SideBeamsDetector(SideBeamsOptions(sides=sides)))
-    nav.start(_aisle_goal(world), t_s=0.0)
-    t, dt = 0.0, 1.0 / opts.navigator.controller_frequency
-    v_meas = (0.0, 0.0)
-    found: list[tuple[Any, NDArray[np.float64]]] = []
-    contacts: list[Any] = []
-    while t < max_time_s:
-        pose_map = stack.estimate(obs, info)
-        scans = [s for s in obs.scans if abs(s.stamp_ns - obs.stamp_ns) < 2_000_000]
-        lo_pose = lo.update(scans[-1], obs.odom.pose) if scans else lo.predict(obs.odom.pose)
-        det_pose = lo_pose if ours else obs.odom.pose
-        map_from_det = compose(pose_map, inverse(np.asarray(det_pose, dtype=float)))
-        for scan in scans:
-            for slot in det.update(scan, det_pose):
-                found.append((slot, map_from_det))
-        cmd = nav.tick(t, pose_map, v_meas, obs.scans)
-        if nav.status != "active":
-            break
-        obs, info = sim.step(cmd, dt)
-        t += dt
-        v_meas = (obs.odom.v_mps, obs.odom.omega_radps)
-        if info.contacts:
-            contacts.extend(info.contacts)
-            break
-    final = det.estimate() if ours else []
-    rows = [_slot_row(world, s, tf, origin, final) for s, tf in found]
-    passed = [s for row in world.parking_rows if row.side in sides for s in row.slots
-              if _passed(s, origin, info.true_pose.as_array())]
-    matched = {r["scene_slot"] for r in rows if r["matches_free_slot"]}
-    return {
-        "scenario": world.name, "sides": list(sides), "detector": detector,
-        "pose_source": pose_source, "noise": noise, "seed": seed,
-        "slots": rows, "reported": len(rows),
-        "false_slots": sum(1 for r in rows if not r["matches_free_slot"]),
-        "free_slots_passed": [s.name for s in passed if s.free],
-        "missed_slots": [s.name for s in passed if s.free and s.name not in matched],
-        "navigator_status": nav.status,
-        "contacts": [{"obstacle": ct.obstacle, "kind": ct.kind} for ct in contacts],
-        "sim_time_s": t, "wall_s": time.perf_counter() - t_wall,
-    }
-
-
-def _passed(slot: Any, origin: NDArray[np.float64], final: NDArray[np.float64]) -> bool:
-    """True if the robot's laser (at 90 deg) has swept past the slot's far end."""
-    from ackernav.geometry.se2 import relative
-
-    rel = relative(final, np.array([slot.pose.x, slot.pose.y, 0.0]))
-    return bool(rel[0] + slot.length_m / 2 < 0.3)
-
-
-def _slot_row(world: Any, slot: Any, map_from_det: NDArray[np.float64],
-              origin: NDArray[np.float64], final: list[Any]) -> dict[str, Any]:
-    from ackernav.geometry.se2 import compose, wrap_angle
-
-    best = slot
-    same = [f for f in final if f.side == slot.side]
-    if same:
-        near = min(same, key=lambda f: math.hypot(f.pose.x - slot.pose.x, f.pose.y - slot.pose.y))
-        if math.hypot(near.pose.x - slot.pose.x, near.pose.y - slot.pose.y) < 0.5:
-            best = near
-    est = compose(map_from_det, best.pose.as_array())
-    true_c = compose(origin, best.pose.as_array())     # where it really is (evaluation)
-    scene = min(world.slots, key=lambda s: math.hypot(s.pose.x - true_c[0], s.pose.y - true_c[1]))
-    dist = math.hypot(scene.pose.x - true_c[0], scene.pose.y - true_c[1])
-    return {
-        "side": slot.side, "pose_map": [float(est[0]), float(est[1]),
-                                        float(wrap_angle(est[2]))],
-        "length_m": float(best.length_m), "depth_m": float(best.depth_m),
-        "sigma": list(best.sigma), "stamp_ns": int(slot.stamp_ns),
-        "scene_slot": scene.name, "scene_free": bool(scene.free),
-        "scene_length_m": float(scene.length_m), "centre_error_m": dist,
-        "map_error_m": math.hypot(est[0] - true_c[0], est[1] - true_c[1]),
-        "matches_free_slot": bool(scene.free and dist <= scene.length_m / 2),
-    }
 
 
 def _detect_args(d: argparse.ArgumentParser) -> None:
@@ -221,9 +117,11 @@ def _bag_vs_scene(world: Any, sides: tuple[str, ...], rows: list[dict[str, Any]]
         raise ConfigError("the bag has no map -> odom transform: its slots cannot be compared "
                           "with the scene; run without the scenario")
     last = drive.map_to_odom[-1]
+    from ackernav.evaluation.detection import passed_slot
+
     final = compose(np.array([last.x, last.y, last.yaw]), drive.odometry[-1].pose)
     side_slots = [sl for row in world.parking_rows if row.side in sides for sl in row.slots
-                  if _passed(sl, final, final)]
+                  if passed_slot(sl, final)]
     matched: set[str] = set()
     false = 0
     for r in rows:
@@ -256,6 +154,8 @@ def _detect(args: argparse.Namespace) -> int:
     world = load_world(args.scenario)
     sides: tuple[str, ...] = ("left", "right") if args.side == "both" else (args.side,)
     check_rows(world, sides)
+    from ackernav.evaluation.detection import run_slot_search
+
     s = run_slot_search(world, load_profile(args.profile), sides, detector=args.detector,
                         pose_source=args.pose_source, noise=args.noise, seed=args.seed,
                         max_time_s=args.max_time_s)

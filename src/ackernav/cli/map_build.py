@@ -65,7 +65,8 @@ def _build(args: argparse.Namespace) -> int:
 
 def _route_drive(world: Any, args: argparse.Namespace) -> Any:
     from ackernav.errors import AckernavError
-    from ackernav.missions.mapping import MappingOptions, run_mapping
+    from ackernav.evaluation.mapping import run_mapping
+    from ackernav.missions.mapping import MappingOptions
     from ackernav.progress import Progress
     from ackernav.world.route_check import route_length_m
 
@@ -90,7 +91,8 @@ def _route_drive(world: Any, args: argparse.Namespace) -> Any:
 def _teleop_drive(world: Any, args: argparse.Namespace) -> tuple[Any, dict[str, Any]]:
     """Drive by keys until q, Ctrl-C or the script's end; returns (result, summary extras)."""
     from ackernav.geometry.se2 import parse_pose
-    from ackernav.missions.mapping import MappingOptions, TeleopMapping
+    from ackernav.evaluation.mapping import TeleopMapping
+    from ackernav.missions.mapping import MappingOptions
     from ackernav.sim.teleop import TeleopState, key_script
 
     options = MappingOptions()
@@ -161,7 +163,7 @@ def _write(world: Any, args: argparse.Namespace, result: Any, label: str,
     """Save the map (atomically), the picture, and print the summary."""
     from ackernav.maps.mapfile import save_map
     from ackernav.maps.raster import rasterize_world
-    from ackernav.missions.mapping import map_agreement
+    from ackernav.evaluation.mapping import map_agreement
 
     image = save_map(result.grid, args.output)
     agreement = map_agreement(result.grid, rasterize_world(world, 0.05), result.start)

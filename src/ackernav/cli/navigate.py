@@ -3,7 +3,7 @@
 run.png, run.gif with ``--gif``, run/run.mcap unless ``--no-record``).
 
 ``--robot can:CHANNEL --laser ros2 (--map map.yaml | NAME) --start x,y,yaw`` drives the
-Hunter instead (:func:`ackernav.missions.live.drive`; summary.json and run/run.mcap)."""
+Hunter instead (:func:`ackernav.missions.goto.drive`; summary.json and run/run.mcap)."""
 
 from __future__ import annotations
 
@@ -35,8 +35,9 @@ def register(commands: Commands) -> None:
                    help="controller option override (repeatable), e.g. lookahead_dist=0.8")
     p.add_argument("--inflation-radius-m", type=float, default=None,
                    help="costmap inflation radius (default: the stack's)")
-    p.add_argument("--pose-source", default="odometry",
-                   help="ground_truth | odometry | amcl (default odometry)")
+    p.add_argument("--pose-source", default="amcl",
+                   help="amcl | odometry | ground_truth (default amcl; ground_truth is for "
+                        "debugging in the simulator only)")
     p.add_argument("--noise", default="default", help="default | none | harsh")
     p.add_argument("--stock-localization", action="store_true",
                    help="drive on the pose source's pose as is (stock Nav2: no scan-to-map "
@@ -85,8 +86,8 @@ def request_from_args(args: argparse.Namespace) -> Any:
     from ackernav.config import from_mapping
     from ackernav.control import controller_names, make_controller
     from ackernav.errors import ConfigError
+    from ackernav.evaluation.navigation import NavigationRequest
     from ackernav.geometry.se2 import parse_pose
-    from ackernav.missions.goto import NavigationRequest
     from ackernav.missions.stack import StackOptions
     from ackernav.robot.profile import load_profile
     from ackernav.world import load_world
@@ -102,7 +103,6 @@ def request_from_args(args: argparse.Namespace) -> Any:
     make_controller(args.controller, profile, args.preset, params)  # limits, before moving
     mapping: dict[str, Any] = {"controller": args.controller, "preset": args.preset,
                                "pose_source": args.pose_source, "noise": args.noise,
-                               "perturb_start": not args.no_perturb,
                                "controller_overrides": tuple(sorted(params.items()))}
     if args.stock_localization:
         mapping["pose_smoother"] = {"enabled": False}
@@ -115,7 +115,7 @@ def request_from_args(args: argparse.Namespace) -> Any:
     goal = parse_pose(args.goal, "--goal") if args.goal is not None else None
     start = parse_pose(args.start, "--start") if args.start is not None else None
     req = NavigationRequest(world, profile, options, seed=args.seed, route=args.route,
-                            goal=goal, start=start)
+                            goal=goal, start=start, perturb_start=not args.no_perturb)
     if args.max_time_s is not None:
         if not args.max_time_s > 0:
             raise ConfigError(f"--max-time-s: must be > 0, got {args.max_time_s}")
@@ -139,7 +139,8 @@ def human_summary(s: dict[str, Any], out: Path) -> str:
         f"pose source {s['pose_source']}, noise {s['noise']}, seed {s['seed']}",
         f"  time {f('sim_time_s', '.1f', ' s')}, path {f('path_length_m', '.1f', ' m')} "
         f"(planned {f('planned_length_m', '.1f', ' m')}), final error "
-        f"{f('final_error_m', '.3f', ' m')}",
+        f"{f('true_final_error_m', '.3f', ' m')} (true), "
+        f"{f('true_final_yaw_error_deg', '.1f', ' deg')}",
         f"  cross-track RMS {f('cross_track_rms_m', '.3f', ' m')}, steering reversals "
         f"{f('steer_reversals_per_10m', '.2f', ' per 10 m')}, min clearance "
         f"{f('min_clearance_m', '.2f', ' m')}",
@@ -152,8 +153,8 @@ def human_summary(s: dict[str, Any], out: Path) -> str:
 def _run(args: argparse.Namespace) -> int:
     from ackernav.cli._robot import check_robot_spec, is_sim
     from ackernav.errors import ConfigError
+    from ackernav.evaluation.navigation import run_navigation
     from ackernav.interop.foxglove.arguments import live_view_from_args
-    from ackernav.missions.goto import run_navigation
 
     check_robot_spec(args)
     if not is_sim(args):
@@ -195,7 +196,7 @@ def robot_request(args: argparse.Namespace) -> dict[str, Any]:
     params = parse_params(args.params)
     make_controller(args.controller, profile, args.preset, params)
     mapping: dict[str, Any] = {"controller": args.controller, "preset": args.preset,
-                               "pose_source": args.pose_source, "perturb_start": False,
+                               "pose_source": args.pose_source,
                                "controller_overrides": tuple(sorted(params.items()))}
     if args.inflation_radius_m is not None:
         mapping["inflation_radius_m"] = args.inflation_radius_m
@@ -204,7 +205,7 @@ def robot_request(args: argparse.Namespace) -> dict[str, Any]:
     if args.map_file is not None:
         if args.route is not None:
             raise ConfigError("--route needs a scene; with --map give --goal")
-        from ackernav.missions.live import load_static_map
+        from ackernav.missions.common import load_static_map
 
         where: Any = load_static_map(args.map_file)
         goal = parse_pose(args.goal, "--goal")
@@ -229,7 +230,7 @@ def _run_robot(args: argparse.Namespace) -> int:
     from ackernav.interop.foxglove.arguments import live_view_from_args
     from ackernav.interop.run_sink import RunSink
     from ackernav.io import write_json
-    from ackernav.missions.live import drive
+    from ackernav.missions.goto import drive
 
     r = robot_request(args)
     out = Path(args.output)
@@ -254,7 +255,7 @@ def _run_robot(args: argparse.Namespace) -> int:
     out.mkdir(parents=True, exist_ok=True)
     write_json(out / "summary.json", summary)
     emit(summary, args.json,
-         f"{args.robot}: {summary['outcome']}"
+         f"{args.robot}: {summary['outcome_estimate']} (the robot's own estimate)"
          + (f" ({summary['failure_reason']})" if summary["failure_reason"] else "")
          + f" after {summary['time_s']:.1f} s, odometry {summary['odometry_distance_m']:.2f} m;"
          f" written to {out}/")

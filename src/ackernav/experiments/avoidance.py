@@ -98,8 +98,8 @@ def navigation_trial(spec: dict[str, Any]) -> dict[str, Any]:
     ``[x, y, yaw]``; optional ``config`` (a label), ``profile``, ``max_time_s``.
     """
     from ackernav.config import from_mapping
+    from ackernav.evaluation.navigation import NavigationRequest, run_navigation
     from ackernav.geometry.se2 import Pose2D
-    from ackernav.missions.goto import NavigationRequest, run_navigation
     from ackernav.missions.stack import StackOptions
     from ackernav.robot.profile import load_profile
     from ackernav.world import load_world

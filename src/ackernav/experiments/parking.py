@@ -17,9 +17,9 @@ from pathlib import Path
 from typing import Any
 
 from ackernav.errors import ConfigError
+from ackernav.evaluation.outcome import OUTCOME_CLASSES
 from ackernav.experiments.batch import run_batch
 from ackernav.experiments.thesis import PARKING_REAL, PARKING_VIRTUAL, parking_counts
-from ackernav.parking.outcome import OUTCOME_CLASSES
 from ackernav.world.model import World
 
 __all__ = [
@@ -159,7 +159,7 @@ def parking_trial(spec: dict[str, Any]) -> dict[str, Any]:
     ``pose_source``, ``noise``, ``seed``; optional ``slot`` [x, y, yaw, length, depth]
     (known slot, no search; sweep trials use their free slot), ``max_time_s``, ``profile``.
     """
-    from ackernav.missions.park import ParkingRequest, run_parking
+    from ackernav.evaluation.parking import ParkingRequest, run_parking
     from ackernav.robot.profile import load_profile
     from ackernav.world import load_world
 

@@ -22,7 +22,14 @@ from ackernav.geometry.se2 import Pose2D
 from ackernav.maps.grid import OccupancyGrid
 from ackernav.missions.common import check_in_map, load_static_map, record_tick
 from ackernav.missions.metrics import cross_track_error
-from ackernav.missions.runner import RunOptions, RunResult, StepObserver, TickHook, run_mission
+from ackernav.missions.runner import (
+    PoseTickHook,
+    RunOptions,
+    RunResult,
+    StepObserver,
+    pose_hook,
+    run_mission,
+)
 from ackernav.missions.stack import NavParts, StackOptions, build_navigation
 from ackernav.planning.path import Path as PlanPath
 from ackernav.robot.interface import Observation, Robot, SteerCommand, Twist
@@ -88,6 +95,11 @@ class NavigateMission:
     def status(self) -> str:
         """``active``, ``succeeded`` or ``failed``."""
         return str(self.navigator.status)
+
+    @property
+    def pose_estimate(self) -> NDArray[np.float64]:
+        """The navigator's newest pose (map frame)."""
+        return self.pose
 
     @property
     def nominal_speed_mps(self) -> float:
@@ -169,11 +181,11 @@ def drive(robot: Robot, world_or_map: World | OccupancyGrid | str | Path, goal: 
           options: StackOptions, *, initial_pose: Pose2D, waypoints: Sequence[Pose2D] = (),
           seed: int = 0, initial_observation: Observation | None = None, sink: Any = None,
           max_time_s: float = 300.0, scan_timeout_s: float = 2.0,
-          on_tick: TickHook | None = None,
+          on_tick: PoseTickHook | None = None,
           observers: Sequence[StepObserver] = ()) -> dict[str, Any]:
     """Navigate ``robot`` from ``initial_pose`` (map frame) to ``goal``; return the mission's
-    summary. ``sink`` (a RunSink) gets every tick, ``on_tick(t, obs, cmd)`` each command
-    before it is sent. The robot is stopped at the end, also on errors."""
+    summary. ``sink`` (a RunSink) gets every tick, ``on_tick(t, obs, pose, cmd)`` each
+    command before it is sent. The robot is stopped at the end, also on errors."""
     mission, result = run_navigate(robot, world_or_map, goal, options,
                                    initial_pose=initial_pose, waypoints=waypoints, seed=seed,
                                    initial_observation=initial_observation, sink=sink,
@@ -187,7 +199,7 @@ def run_navigate(robot: Robot, world_or_map: World | OccupancyGrid | str | Path,
                  waypoints: Sequence[Pose2D] = (), seed: int = 0,
                  initial_observation: Observation | None = None, sink: Any = None,
                  max_time_s: float = 300.0, scan_timeout_s: float = 2.0,
-                 on_tick: TickHook | None = None, observers: Sequence[StepObserver] = (),
+                 on_tick: PoseTickHook | None = None, observers: Sequence[StepObserver] = (),
                  observer_factory: ObserverFactory | None = None,
                  truth: Any = None) -> tuple[NavigateMission, RunResult]:
     """Build the go-to-goal mission and run it with the one loop; returns both.
@@ -206,7 +218,7 @@ def run_navigate(robot: Robot, world_or_map: World | OccupancyGrid | str | Path,
         obs_list.append(SinkObserver(sink, mission))
     run = RunOptions(dt_s=mission.dt_s, max_time_s=max_time_s, scan_timeout_s=scan_timeout_s)
     result = run_mission(robot, mission, run, initial_observation=initial_observation,
-                         observers=obs_list, on_tick=on_tick)
+                         observers=obs_list, on_tick=pose_hook(mission, on_tick))
     return mission, result
 
 

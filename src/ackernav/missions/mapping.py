@@ -1,15 +1,12 @@
-"""A mapping drive in the simulator: a route follower (``run_mapping``) or the keyboard
-(``TeleopMapping``) drives the robot, the SLAM Mapper gets the scans and the odometry only
-(never the ground truth), and the map comes out in the odom frame of the first pose, as
-slam_toolbox's does. Ground truth is kept beside it for evaluation only.
+"""The mapping mission on any ``Robot``: the SLAM Mapper gets the scans and the odometry only
+(odometry interpolated at each scan's stamp, every ``scan_every``-th scan), while a route
+follower on the SLAM pose (or the keyboard) drives. The map comes out in the odom frame of
+the first pose, as slam_toolbox's does.
 """
 
 from __future__ import annotations
 
-import math
-import time
-from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -17,16 +14,14 @@ from numpy.typing import NDArray
 
 from ackernav.config import opt
 from ackernav.errors import AckernavError
-from ackernav.geometry.se2 import Pose2D, compose, relative, wrap_angle
+from ackernav.geometry.se2 import Pose2D, compose, relative
 from ackernav.maps.grid import OccupancyGrid
 from ackernav.missions.route_follower import RouteFollower, RouteFollowerOptions
-from ackernav.robot.interface import LaserScan, Odometry, SteerCommand, Twist
-from ackernav.robot.profile import RobotProfile, load_profile
+from ackernav.robot.interface import LaserScan, Observation, Odometry, SteerCommand, Twist
 from ackernav.slam.mapper import Mapper, MapperOptions
-from ackernav.world.model import World
+from ackernav.world.model import Route
 
-__all__ = ["MappingError", "MappingOptions", "MappingResult", "TeleopMapping", "map_agreement",
-           "odometry_at", "run_mapping"]
+__all__ = ["MappingError", "MappingMission", "MappingOptions", "odometry_at"]
 
 FloatArray = NDArray[np.float64]
 
@@ -56,48 +51,6 @@ class MappingOptions:
                                               max_laser_range_m=30.0))
 
 
-@dataclass
-class MappingResult:
-    """What a drive produced: the mapper, its map, the per-scan poses (SLAM estimate and
-    odometry in the odom frame of the first pose; truth in the world frame) and timings."""
-
-    world_name: str
-    route_name: str
-    seed: int
-    noise: str
-    mapper: Mapper
-    grid: OccupancyGrid
-    start: Pose2D
-    stamps_ns: NDArray[np.int64]
-    estimate: FloatArray
-    odometry: FloatArray
-    truth: FloatArray
-    sim_time_s: float
-    wall_s: float
-    distance_m: float
-    reached_goal: bool
-    contacts: int
-    info: dict[str, float] = field(default_factory=dict)
-
-    @property
-    def realtime_factor(self) -> float:
-        """Simulated seconds per wall-clock second of the whole loop (sim, follower, SLAM,
-        final optimisation and map)."""
-        return self.sim_time_s / max(self.wall_s, 1e-9)
-
-    @property
-    def truth_in_map(self) -> FloatArray:
-        """Ground-truth poses in the map (first-pose odom) frame, aligned by the start pose."""
-        return relative(self.start.as_array(), self.truth)
-
-    def ate_m(self, poses: FloatArray | None = None) -> float:
-        """RMS position error of ``poses`` (default: the SLAM estimate) against the truth,
-        aligned by the known start pose only."""
-        est = self.estimate if poses is None else poses
-        d = est[:, :2] - self.truth_in_map[:, :2]
-        return float(np.sqrt(np.mean(np.sum(d * d, axis=1)))) if len(d) else math.nan
-
-
 def _interp_pose(t: float, t0: float, p0: FloatArray, t1: float, p1: FloatArray) -> FloatArray:
     if t1 <= t0:
         return p1.copy()
@@ -113,47 +66,63 @@ def odometry_at(stamp_ns: int, before: Odometry, after: Odometry) -> FloatArray:
     return _interp_pose(float(stamp_ns), float(before.stamp_ns), p0, float(after.stamp_ns), p1)
 
 
-def _truth_at(stamps_ns: NDArray[np.int64], times_ns: NDArray[np.int64],
-              poses: FloatArray) -> FloatArray:
-    yaw = np.unwrap(poses[:, 2])
-    t = stamps_ns.astype(float)
-    tt = times_ns.astype(float)
-    out = np.column_stack([np.interp(t, tt, poses[:, 0]), np.interp(t, tt, poses[:, 1]),
-                           np.interp(t, tt, yaw)])
-    out[:, 2] = wrap_angle(out[:, 2])
-    return out
+class MappingMission:
+    """Map while driving: along ``route`` with the follower on the SLAM pose seen from the
+    route's (nominal) start, or with the commands a caller sets (``command``: keyboard)."""
 
+    name = "map"
 
-class _Drive:
-    """What both drives share: the simulator, the mapper fed scans with odometry interpolated
-    at their stamps (every ``scan_every``-th), and the ground truth kept for evaluation."""
-
-    def __init__(self, world: World, seed: int, noise: str, profile: RobotProfile | str,
-                 o: MappingOptions, start: Pose2D | None) -> None:
-        from ackernav.sim import SimOptions, Simulator
-
-        self.world, self.seed, self.noise, self.o = world, seed, noise, o
-        self.profile = load_profile(profile) if isinstance(profile, str) else profile
-        self.sim = Simulator(world, self.profile, SimOptions(noise=noise))
-        self.obs, info = self.sim.reset(seed, start=start)
-        self.start = self.sim.odom_origin
-        m = self.profile.laser_mount
-        self.mapper = Mapper(o.mapper, (m.x_m, m.y_m, m.yaw_rad))
+    def __init__(self, mount: tuple[float, float, float], options: MappingOptions,
+                 route: Route | None = None, wheelbase_m: float = 0.0,
+                 start: Pose2D | None = None) -> None:
+        self.options = o = options
+        self.mapper = Mapper(o.mapper, mount)
+        self.follower = (RouteFollower(route, wheelbase_m, o.follower) if route is not None
+                         else None)
+        self.start_pose = start or (route.start if route is not None else Pose2D(0, 0, 0))
+        self.command: Twist | SteerCommand = Twist(0.0, 0.0)
         self.stamps: list[int] = []
         self.est: list[FloatArray] = []
         self.odo: list[FloatArray] = []
-        self.true_t: list[int] = [0]
-        self.true_p: list[FloatArray] = [info.true_pose.as_array()]
         self.scan_count = 0
-        self.contacts = 0
-        self.last_contact = ""
-        self.t0 = time.perf_counter()
-        self._feed(tuple(self.obs.scans), self.obs.odom, self.obs.odom)
+        self._prev: Odometry | None = None
+        self._status = "active"
+        self._best, self._best_t = 0.0, 0.0
+
+    @property
+    def done(self) -> bool:
+        """The route is driven (or its distance cap reached)."""
+        return self._status != "active"
+
+    @property
+    def status(self) -> str:
+        """``active`` or ``succeeded``."""
+        return self._status
+
+    @property
+    def here(self) -> FloatArray:
+        """The latest SLAM pose moved on by odometry since that scan (odom frame of the first
+        pose)."""
+        assert self._prev is not None
+        odom_pose = self._prev.pose
+        if not self.est:
+            return odom_pose
+        return compose(self.est[-1], relative(self.odo[-1], odom_pose))
+
+    @property
+    def pose_estimate(self) -> FloatArray:
+        """The SLAM pose in the map frame of the start."""
+        return compose(self.start_pose.as_array(), self.here)
+
+    def start(self, obs: Observation) -> None:
+        """Map the first scans."""
+        self._prev = obs.odom
+        self._feed(obs.scans, obs.odom, obs.odom)
 
     def _feed(self, scans: tuple[LaserScan, ...], before: Odometry, after: Odometry) -> None:
         for scan in scans:
             self.scan_count += 1
-            if (self.scan_count - 1) % self.o.scan_every:
+            if (self.scan_count - 1) % self.options.scan_every:
                 continue
             stamp = int(scan.stamp_ns)
             pose = odometry_at(stamp, before, after)
@@ -161,156 +130,41 @@ class _Drive:
             self.odo.append(pose)
             self.stamps.append(stamp)
 
-    def here(self) -> FloatArray:
-        """The latest SLAM pose moved on by odometry since that scan (odom frame of the
-        first pose)."""
-        odom_pose = np.array([self.obs.odom.x, self.obs.odom.y, self.obs.odom.yaw])
-        if not self.est:
-            return odom_pose
-        return compose(self.est[-1], relative(self.odo[-1], odom_pose))
+    def tick(self, t_s: float, obs: Observation) -> Twist | SteerCommand:
+        """Map this tick's scans, then the follower's (or the caller's) command."""
+        assert self._prev is not None
+        if t_s > 0.0:
+            self._feed(obs.scans, self._prev, obs.odom)
+        self._prev = obs.odom
+        f, o = self.follower, self.options
+        if f is None:
+            return self.command
+        if f.done or (o.max_distance_m > 0 and f.progress_m >= o.max_distance_m):
+            self._status = "succeeded"
+            return SteerCommand(0.0, 0.0)
+        cmd = f.command(self.pose_estimate)
+        if f.progress_m > self._best + 0.05:
+            self._best, self._best_t = f.progress_m, t_s
+        elif t_s - self._best_t > o.stall_timeout_s:
+            x, y, yaw = self.pose_estimate
+            raise MappingError(f"no progress along the route for {o.stall_timeout_s:.0f} s "
+                               f"at (SLAM estimate) {x:.2f}, {y:.2f}, {yaw:.2f}")
+        return cmd
 
-    def step(self, cmd: Twist | SteerCommand) -> Any:
-        """Send ``cmd`` for one control period, feed the new scans; returns the SimInfo."""
-        prev = self.obs.odom
-        self.obs, info = self.sim.step(cmd, self.o.control_dt_s)
-        self.contacts += len(info.contacts)
-        if info.contacts:
-            self.last_contact = str(info.contacts[0])
-        self.true_t.append(int(round(info.time_s * 1e9)))
-        self.true_p.append(info.true_pose.as_array())
-        self._feed(tuple(self.obs.scans), prev, self.obs.odom)
-        return info
+    def record(self, sink: Any, obs: Observation, cmd: Twist | SteerCommand) -> None:
+        """Scans and odometry of the tick."""
+        for scan in obs.scans:
+            sink.scan(scan.stamp_ns, scan)
+        sink.odom(obs.stamp_ns, obs.odom)
 
-    def result(self, route_name: str, reached: bool) -> MappingResult:
-        """Optimise, build the grid and pair the estimate with the truth."""
+    def report(self) -> dict[str, Any]:
+        """Scans seen and mapped, keyframes, loop closures."""
+        return {"mission_status": self._status, "scans_seen": self.scan_count,
+                "scans_mapped": len(self.stamps), **self.mapper.stats}
+
+    def finish(self) -> OccupancyGrid:
+        """Optimise the pose graph and build the map."""
         if not self.est:
-            raise MappingError(f"{self.world.name} {route_name}: no scans were taken")
+            raise MappingError("no scans were taken")
         self.mapper.optimize()
-        grid = self.mapper.build_grid()
-        wall = time.perf_counter() - self.t0
-        stamps_arr = np.asarray(self.stamps, dtype=np.int64)
-        truth = _truth_at(stamps_arr, np.asarray(self.true_t, dtype=np.int64),
-                          np.asarray(self.true_p))
-        travel = (float(np.hypot(*np.diff(truth[:, :2], axis=0).T).sum())
-                  if len(truth) > 1 else 0.0)
-        return MappingResult(self.world.name, route_name, self.seed, self.noise, self.mapper,
-                             grid, self.start, stamps_arr, self.mapper.poses(),
-                             np.asarray(self.odo), truth, self.sim.time_s, wall, travel,
-                             reached, self.contacts, {"scans_seen": float(self.scan_count)})
-
-
-def run_mapping(world: World, route_name: str, seed: int = 0, noise: str = "default",
-                profile: RobotProfile | str = "hunter2", options: MappingOptions | None = None,
-                on_step: Callable[[float], None] | None = None) -> MappingResult:
-    """Drive ``route_name`` of ``world`` with a pure-pursuit follower (on odometry), map with
-    scans and odometry only, optimise, and build the grid; ``on_step(progress_m)`` per step."""
-    o = options or MappingOptions()
-    route = world.route(route_name)
-    d = _Drive(world, seed, noise, profile, o, route.start)
-    follower = RouteFollower(route, d.profile.wheelbase_m, o.follower)
-    goal_len = follower.length_m if o.max_distance_m <= 0 else min(o.max_distance_m,
-                                                                  follower.length_m)
-    t_limit = o.max_time_factor * goal_len / o.follower.speed_mps + 5.0
-    best_progress, progress_t = 0.0, 0.0
-    start_arr = d.start.as_array()
-    while not follower.done and d.sim.time_s < t_limit:
-        # the follower steers on the SLAM pose seen from the known start (wheel odometry
-        # alone drifts off the route)
-        cmd = follower.command(compose(start_arr, d.here()))
-        if o.max_distance_m > 0 and follower.progress_m >= o.max_distance_m:
-            break
-        info = d.step(cmd)
-        if on_step is not None:
-            on_step(follower.progress_m)
-        if follower.progress_m > best_progress + 0.05:
-            best_progress, progress_t = follower.progress_m, d.sim.time_s
-        elif d.sim.time_s - progress_t > o.stall_timeout_s:
-            why = f" (last contact: {info.contacts[0]})" if info.contacts else ""
-            raise MappingError(f"{world.name} {route_name}: no progress along the route for "
-                               f"{o.stall_timeout_s:.0f} s at {info.true_pose}{why}")
-    return d.result(route_name, follower.done)
-
-
-class TeleopMapping:
-    """A keyboard mapping session in the simulator: ``step(cmd)`` once per control period
-    (``options.control_dt_s``) with the keys' command, ``finish()`` optimises and returns the
-    map. The mapper sees scans and odometry only; the truth is kept for evaluation."""
-
-    def __init__(self, world: World, seed: int = 0, noise: str = "default",
-                 profile: RobotProfile | str = "hunter2", options: MappingOptions | None = None,
-                 start: Pose2D | None = None) -> None:
-        self._drive = _Drive(world, seed, noise, profile, options or MappingOptions(), start)
-        self.steps = 0
-
-    @property
-    def profile(self) -> RobotProfile:
-        """The robot profile driven."""
-        return self._drive.profile
-
-    @property
-    def time_s(self) -> float:
-        """Simulated time so far."""
-        return float(self._drive.sim.time_s)
-
-    @property
-    def contacts(self) -> int:
-        """Contacts with obstacles so far."""
-        return self._drive.contacts
-
-    @property
-    def scans_mapped(self) -> int:
-        """Scans given to the mapper so far."""
-        return len(self._drive.stamps)
-
-    @property
-    def pose(self) -> FloatArray:
-        """The SLAM pose now, in the map (odom frame of the first pose)."""
-        return self._drive.here()
-
-    def step(self, cmd: Twist | SteerCommand) -> Any:
-        """Drive ``cmd`` for one control period; returns the simulator's info."""
-        self.steps += 1
-        return self._drive.step(cmd)
-
-    def finish(self) -> MappingResult:
-        """Optimise the pose graph and build the map (``route_name`` is ``"teleop"``)."""
-        return self._drive.result("teleop", True)
-
-
-def map_agreement(grid: OccupancyGrid, truth: OccupancyGrid, grid_pose_in_truth: Pose2D,
-                  occupied_thresh: int = 65, free_thresh: int = 25) -> dict[str, float]:
-    """Share of the cells both maps mark as known (occupied >= ``occupied_thresh``, free <=
-    ``free_thresh``) on which they agree, sampling ``truth`` at each known cell centre of
-    ``grid`` moved by ``grid_pose_in_truth``; also the share of ``grid``'s occupied cells
-    that are occupied in ``truth`` (within one cell) and the counts."""
-    g = grid.geometry
-    rows, cols = np.nonzero((grid.data >= occupied_thresh) | ((grid.data >= 0)
-                                                              & (grid.data <= free_thresh)))
-    centres = np.column_stack([g.origin_x_m + (cols + 0.5) * g.resolution_m,
-                               g.origin_y_m + (rows + 0.5) * g.resolution_m])
-    p = grid_pose_in_truth
-    c, s = math.cos(p.yaw), math.sin(p.yaw)
-    world = np.column_stack([p.x + c * centres[:, 0] - s * centres[:, 1],
-                             p.y + s * centres[:, 0] + c * centres[:, 1]])
-    tg = truth.geometry
-    tr = np.floor((world[:, 1] - tg.origin_y_m) / tg.resolution_m).astype(np.int64)
-    tc = np.floor((world[:, 0] - tg.origin_x_m) / tg.resolution_m).astype(np.int64)
-    inside = (tr >= 0) & (tr < tg.height) & (tc >= 0) & (tc < tg.width)
-    built = grid.data[rows, cols][inside]
-    tv = truth.data[tr[inside], tc[inside]]
-    t_known = (tv >= occupied_thresh) | ((tv >= 0) & (tv <= free_thresh))
-    b_occ = built[t_known] >= occupied_thresh
-    t_occ = tv[t_known] >= occupied_thresh
-    both = int(t_known.sum())
-    agree = float(np.mean(b_occ == t_occ)) if both else math.nan
-    # occupied cells of the built map near truth-occupied cells (one-cell tolerance)
-    occ_truth = truth.data >= occupied_thresh
-    dil = occ_truth.copy()
-    dil[1:, :] |= occ_truth[:-1, :]
-    dil[:-1, :] |= occ_truth[1:, :]
-    dil[:, 1:] |= occ_truth[:, :-1]
-    dil[:, :-1] |= occ_truth[:, 1:]
-    rr, cc = tr[inside][t_known][b_occ], tc[inside][t_known][b_occ]
-    occ_ok = float(np.mean(dil[rr, cc])) if rr.size else math.nan
-    return {"map_agreement": agree, "occupied_precision_1cell": occ_ok,
-            "known_cells": float(both), "occupied_cells": float(b_occ.sum())}
+        return self.mapper.build_grid()

@@ -27,7 +27,15 @@ from ackernav.geometry.se2 import Pose2D, compose, inverse, relative, transform_
 from ackernav.maps.grid import OccupancyGrid
 from ackernav.missions.common import check_in_map, record_tick
 from ackernav.missions.detect import make_detector
-from ackernav.missions.runner import RunOptions, RunResult, StepObserver, TickHook, run_mission
+from ackernav.missions.runner import (
+    PoseTickHook,
+    RunOptions,
+    RunResult,
+    StepObserver,
+    TickHook,
+    pose_hook,
+    run_mission,
+)
 from ackernav.missions.stack import NavParts, StackOptions, build_navigation
 from ackernav.navigation.collision_monitor import (
     CollisionMonitor,
@@ -113,6 +121,12 @@ class ParkingTask:
     method: str = "planned"
     slot: tuple[float, float, float, float, float] | None = None
     search_only: bool = False   # report every slot along the aisle, do not park
+    search_sides: tuple[Side, ...] | None = None   # a search-only drive: these sides
+
+    @property
+    def sides(self) -> tuple[Side, ...]:
+        """The sides the detector watches."""
+        return self.search_sides or (self.side,)
 
 
 def aisle_goal(world: World) -> Pose2D:
@@ -177,7 +191,7 @@ class ParkMission:
         self.options = o = options or ParkMissionOptions()
         self.method = parking_method(task.method)
         self.initial_pose = initial_pose
-        self.detector: SlotDetector = make_detector(self.method.detector, (task.side,),
+        self.detector: SlotDetector = make_detector(self.method.detector, task.sides,
                                                     parts.laser_mount)
         self.manoeuvre = make_manoeuvre(self.method, profile, self.detector, o)
         self.monitor = (CollisionMonitor(o.monitor, profile.footprint, profile.wheelbase_m)
@@ -216,6 +230,11 @@ class ParkMission:
     def reason(self) -> str:
         """Why it ended."""
         return self._reason
+
+    @property
+    def pose_estimate(self) -> NDArray[np.float64]:
+        """The pose source's newest pose (map frame)."""
+        return self.pose_map
 
     @property
     def map_to_detector(self) -> NDArray[np.float64]:
@@ -265,7 +284,7 @@ class ParkMission:
         task = self.task
         for scan in scans:
             for slot in self.detector.update(scan, self.det_pose):
-                if slot.side == task.side:
+                if slot.side in task.sides:
                     self.reported.append((slot, self.map_to_detector))
         if task.search_only:
             return
@@ -430,7 +449,7 @@ def park_on_robot(robot: Robot, grid: OccupancyGrid, task: ParkingTask, *,
                   initial_pose: Pose2D, pose_source: str = "amcl", seed: int = 0,
                   max_time_s: float = 180.0, initial_observation: Observation | None = None,
                   sink: Any = None, scan_timeout_s: float = 2.0,
-                  on_tick: TickHook | None = None,
+                  on_tick: PoseTickHook | None = None,
                   options: ParkMissionOptions | None = None) -> dict[str, Any]:
     """Park ``robot`` from ``initial_pose`` (map frame of ``grid``); return the summary. With
     no ground truth it reports the manoeuvre's status and the *estimated* pose in the slot,
@@ -442,7 +461,7 @@ def park_on_robot(robot: Robot, grid: OccupancyGrid, task: ParkingTask, *,
                                  options)
     result = run_park(robot, mission, max_time_s=max_time_s,
                       initial_observation=initial_observation, sink=sink,
-                      scan_timeout_s=scan_timeout_s, on_tick=on_tick)
+                      scan_timeout_s=scan_timeout_s, on_tick=pose_hook(mission, on_tick))
     rep = mission.report()
     reason = mission.reason or (result.end_reason if result.timed_out else "")
     return {

@@ -18,13 +18,24 @@ from dataclasses import dataclass
 from typing import Any, Protocol
 
 import numpy as np
+from numpy.typing import NDArray
 
 from ackernav.config import opt
 from ackernav.errors import AckernavError, ConfigError
 from ackernav.robot.interface import Observation, Robot, SteerCommand, Twist
 
-__all__ = ["Mission", "NoScansError", "RunOptions", "RunResult", "SinkObserver", "StepObserver",
-           "TickHook", "run_mission"]
+__all__ = [
+    "Mission",
+    "NoScansError",
+    "PoseTickHook",
+    "RunOptions",
+    "RunResult",
+    "SinkObserver",
+    "StepObserver",
+    "TickHook",
+    "pose_hook",
+    "run_mission",
+]
 
 Command = Twist | SteerCommand
 
@@ -51,6 +62,11 @@ class Mission(Protocol):
     def status(self) -> str:
         """The mission's own verdict: ``active``, ``succeeded``, ``failed``, ``aborted``,
         ``none_found`` (the evaluator judges it against the truth)."""
+        ...
+
+    @property
+    def pose_estimate(self) -> NDArray[np.float64]:
+        """The mission's newest pose estimate (map frame; a ROS 2 node keeps it current)."""
         ...
 
     def start(self, obs: Observation) -> None:
@@ -106,6 +122,19 @@ class RunResult:
 
 
 TickHook = Callable[[float, Observation, Command], None]
+#: ``on_tick(t, obs, pose_estimate, cmd)`` of the robot-facing calls (drive, park_on_robot).
+PoseTickHook = Callable[[float, Observation, NDArray[np.float64], Command], None]
+
+
+def pose_hook(mission: Mission, hook: PoseTickHook | None) -> TickHook | None:
+    """A runner hook passing the mission's pose estimate on to ``hook``."""
+    if hook is None:
+        return None
+
+    def call(t: float, obs: Observation, cmd: Command) -> None:
+        hook(t, obs, mission.pose_estimate, cmd)
+
+    return call
 
 
 def _check(options: RunOptions) -> None:
@@ -113,6 +142,84 @@ def _check(options: RunOptions) -> None:
         raise ConfigError(f"max_time_s: must be a positive number, got {options.max_time_s}")
     if not (math.isfinite(options.dt_s) and options.dt_s > 0):
         raise ConfigError(f"dt_s: must be a positive number, got {options.dt_s}")
+
+
+class Runner:
+    """The loop body, one control period per :meth:`step`: for a caller that paces the loop
+    itself (a keyboard at real time). :func:`run_mission` is ``start``, ``step`` until False,
+    ``close``."""
+
+    def __init__(self, robot: Robot, mission: Mission, options: RunOptions | None = None, *,
+                 initial_observation: Observation | None = None,
+                 observers: Sequence[StepObserver] = (),
+                 on_tick: TickHook | None = None) -> None:
+        self.robot, self.mission = robot, mission
+        self.options = options or RunOptions()
+        _check(self.options)
+        self.observers = list(observers)
+        self.on_tick = on_tick
+        self.obs = initial_observation
+        self.ticks = 0
+        self.time_s = 0.0
+        self.odometry_distance_m = 0.0
+        self.end_reason = ""
+        self._last_scan_t = 0.0
+        self._t_wall = time.perf_counter()
+        self._started = False
+
+    def start(self) -> None:
+        """Take the first observation (unless given) and start the mission."""
+        self._t_wall = time.perf_counter()
+        if self.obs is None:
+            self.obs = self.robot.step(Twist(0.0, 0.0), 0.0)
+        self.mission.start(self.obs)
+        self._started = True
+
+    def step(self) -> bool:
+        """One control period: tick the mission, send its command, show the observers.
+        False once the run has ended (``end_reason`` says why)."""
+        o, m = self.options, self.mission
+        if not self._started:
+            self.start()
+        obs = self.obs
+        assert obs is not None
+        if self.end_reason:
+            return False
+        if self.ticks * o.dt_s >= o.max_time_s - 1e-9:
+            self.end_reason = f"timeout after {self.time_s:.1f} s"
+            return False
+        if obs.scans:
+            self._last_scan_t = self.time_s
+        elif o.needs_scans and self.time_s - self._last_scan_t > o.scan_timeout_s:
+            raise NoScansError(
+                f"{m.name}: no laser scan for {o.scan_timeout_s} s: the mission needs a "
+                "laser (on the Hunter: --laser ros2 with urg_node publishing /scan); robot "
+                "stopped")
+        cmd = m.tick(self.time_s, obs)
+        if m.done:
+            self.end_reason = "mission done"
+            return False
+        if self.on_tick is not None:
+            self.on_tick(self.time_s, obs, cmd)
+        prev = obs.odom.pose
+        self.obs = obs = self.robot.step(cmd, o.dt_s)
+        self.ticks += 1
+        self.time_s = self.ticks * o.dt_s
+        self.odometry_distance_m += float(np.hypot(*(obs.odom.pose[:2] - prev[:2])))
+        stops = [r for r in (ob.observe(self.time_s, obs, cmd) for ob in self.observers) if r]
+        if stops:
+            self.end_reason = stops[0]
+            return False
+        return True
+
+    def close(self) -> None:
+        """Stop the robot."""
+        self.robot.stop()
+
+    def result(self) -> RunResult:
+        """How the run went so far."""
+        return RunResult(self.time_s, self.ticks, self.end_reason, self.odometry_distance_m,
+                         time.perf_counter() - self._t_wall)
 
 
 def run_mission(robot: Robot, mission: Mission, options: RunOptions | None = None, *,
@@ -123,42 +230,15 @@ def run_mission(robot: Robot, mission: Mission, options: RunOptions | None = Non
     ``max_time_s`` of robot time passed. ``initial_observation`` is the robot's newest one
     (default: a zero-length step with a zero command); ``on_tick(t, obs, cmd)`` sees each
     command before it is sent. The robot is stopped at the end, also on errors."""
-    o = options or RunOptions()
-    _check(o)
-    t_wall = time.perf_counter()
-    ticks, t, travelled, last_scan_t = 0, 0.0, 0.0, 0.0
-    reason = ""
+    runner = Runner(robot, mission, options, initial_observation=initial_observation,
+                    observers=observers, on_tick=on_tick)
     try:
-        obs = initial_observation or robot.step(Twist(0.0, 0.0), 0.0)
-        mission.start(obs)
-        while ticks * o.dt_s < o.max_time_s - 1e-9:
-            if obs.scans:
-                last_scan_t = t
-            elif o.needs_scans and t - last_scan_t > o.scan_timeout_s:
-                raise NoScansError(
-                    f"{mission.name}: no laser scan for {o.scan_timeout_s} s: the mission "
-                    "needs a laser (on the Hunter: --laser ros2 with urg_node publishing "
-                    "/scan); robot stopped")
-            cmd = mission.tick(t, obs)
-            if mission.done:
-                reason = "mission done"
-                break
-            if on_tick is not None:
-                on_tick(t, obs, cmd)
-            prev = obs.odom.pose
-            obs = robot.step(cmd, o.dt_s)
-            ticks += 1
-            t = ticks * o.dt_s
-            travelled += float(np.hypot(*(obs.odom.pose[:2] - prev[:2])))
-            stops = [r for r in (ob.observe(t, obs, cmd) for ob in observers) if r]
-            if stops:
-                reason = stops[0]
-                break
-        else:
-            reason = f"timeout after {t:.1f} s"
+        runner.start()
+        while runner.step():
+            pass
     finally:
-        robot.stop()
-    return RunResult(t, ticks, reason, travelled, time.perf_counter() - t_wall)
+        runner.close()
+    return runner.result()
 
 
 class SinkObserver:

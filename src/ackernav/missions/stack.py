@@ -124,7 +124,7 @@ class NavParts:
 
     static_map: OccupancyGrid
     navigator: Navigator
-    pose_source: Any
+    pose_source: PoseSourceAdapter
     laser_mount: NDArray[np.float64]
     nominal_speed_mps: float
     nav_pose: NavigationPose | None = None
@@ -144,7 +144,7 @@ class NavParts:
         source's where ``nav_pose`` is None)."""
         if self.nav_pose is None:
             return self.pose_source.map_to_odom
-        return self.nav_pose.map_to_odom
+        return np.asarray(self.nav_pose.map_to_odom, dtype=float)
 
 
 def build_navigation(grid: OccupancyGrid, profile: RobotProfile, options: StackOptions,

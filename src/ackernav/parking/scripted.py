@@ -91,6 +91,11 @@ class ScriptedManoeuvre:
         """Forward/reverse switches so far."""
         return self._gears
 
+    @property
+    def slot(self) -> DetectedSlot | None:
+        """The slot it parks in (the script never re-estimates it)."""
+        return self._slot
+
     def start(self, slot: DetectedSlot, pose: NDArray[np.float64], t_s: float) -> None:
         """Begin the script where the robot stands (the thesis hands over on detection)."""
         self._status = "active"

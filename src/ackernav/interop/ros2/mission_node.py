@@ -1,5 +1,5 @@
-"""The ackernav ROS 2 node: goals on /goal_pose run :func:`ackernav.missions.live.drive`,
-parking requests on /park run :func:`ackernav.missions.live_park.park_on_robot`, on the
+"""The ackernav ROS 2 node: goals on /goal_pose run :func:`ackernav.missions.goto.drive`,
+parking requests on /park run :func:`ackernav.missions.park.park_on_robot`, on the
 robot behind /cmd_vel and /odom (hunter_ros2), with /scan from urg_node. The node only
 converts and forwards: /plan, /amcl_pose and map -> odom come from the mission's ticks
 (:class:`RosSink`), each mission's summary goes out as JSON on the status topic (an error
@@ -139,7 +139,7 @@ class MissionNode:
             self.world = load_world(options.scene)
             self.map: Any = self.world
         else:
-            from ackernav.missions.live import load_static_map
+            from ackernav.missions.common import load_static_map
 
             self.map = load_static_map(options.map_file)
         self.robot = robot if robot is not None else Ros2Robot(self.profile, bridge)
@@ -190,14 +190,14 @@ class MissionNode:
 
         o = self.options
         return from_mapping(StackOptions, {
-            "controller": o.controller, "pose_source": o.pose_source, "perturb_start": False,
+            "controller": o.controller, "pose_source": o.pose_source,
             "inflation_radius_m": o.inflation_radius_m,
             "controller_overrides": (("desired_linear_vel", o.desired_linear_vel),)
             if o.controller == "rpp" else ()}, source="ros2 node")
 
     def navigate(self, goal: Pose2D) -> dict[str, Any]:
         """Drive to ``goal`` (map frame) from the current estimate."""
-        from ackernav.missions.live import drive
+        from ackernav.missions.goto import drive
 
         return self._run(lambda start: drive(
             self.robot, self.map, goal, self._stack_options(), initial_pose=start,
@@ -206,20 +206,32 @@ class MissionNode:
 
     def park(self, text: str) -> dict[str, Any]:
         """Run the parking mission of a /park request from the current estimate."""
-        from ackernav.missions.live_park import park_on_robot
-        from ackernav.missions.park import ParkingRequest
+        from ackernav.missions.common import load_static_map
+        from ackernav.missions.park import (
+            ParkingTask,
+            ParkMissionOptions,
+            aisle_goal,
+            park_on_robot,
+        )
 
         if self.world is None:
             raise ConfigError("/park: parking needs a scene (its parking rows and aisle); the "
                               "node runs on map_file only")
         side, slot = parse_park_request(text, self.world, self.options.park_side)
-        req = ParkingRequest(self.world, self.profile, side,  # type: ignore[arg-type]
-                             method=self.options.park_method,  # type: ignore[arg-type]
-                             pose_source=self.options.pose_source, seed=self.options.seed,
-                             slot=slot, max_time_s=self.options.max_time_s,
-                             search_speed_mps=min(0.4, self.options.desired_linear_vel))
-        return self._run(lambda start: park_on_robot(self.robot, req, initial_pose=start,
-                                                     sink=self.sink, on_tick=self._on_tick))
+        task = ParkingTask(side, aisle_goal(self.world),  # type: ignore[arg-type]
+                           self.options.park_method, slot)
+        opts = ParkMissionOptions(search_speed_mps=min(0.4, self.options.desired_linear_vel))
+        grid = load_static_map(self.world)
+
+        def run(start: Pose2D) -> dict[str, Any]:
+            s = park_on_robot(self.robot, grid, task, initial_pose=start,
+                              pose_source=self.options.pose_source, seed=self.options.seed,
+                              max_time_s=self.options.max_time_s, sink=self.sink,
+                              on_tick=self._on_tick, options=opts)
+            s["scenario"] = self.world.name
+            return s
+
+        return self._run(run)
 
     def poll(self) -> dict[str, Any] | None:
         """Run the oldest pending request, if any; publish and return its summary. Errors
