@@ -77,7 +77,7 @@ def test_interrupted_session_still_writes_a_valid_map(tmp_path: Path,
                                                       monkeypatch: pytest.MonkeyPatch,
                                                       capsys: pytest.CaptureFixture[str]) -> None:
     from ackernav.maps.mapfile import load_map
-    from ackernav.missions.mapping import TeleopMapping
+    from ackernav.evaluation.mapping import TeleopMapping
 
     step = TeleopMapping.step
 

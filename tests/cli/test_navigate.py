@@ -20,7 +20,7 @@ def test_navigate_writes_the_run_folder(tmp_path, capsys: pytest.CaptureFixture[
     assert len(lines) == 1
     s = json.loads(lines[0])
     assert s["outcome"] == "reached_clean" and s["collision_count"] == 0
-    assert s["final_error_m"] <= 0.25 and s["pose_source"] == "ground_truth"
+    assert s["true_final_error_m"] <= 0.25 and s["pose_source"] == "ground_truth"
     for name in ("summary.json", "trace.npz", "run.png"):
         assert (out / name).stat().st_size > 0
     assert json.loads((out / "summary.json").read_text())["outcome"] == "reached_clean"

@@ -25,7 +25,7 @@ from ackernav.interop.can.sim_plant import (
     SimulatorPlant,
     lockstep_options,
 )
-from ackernav.parking.outcome import classify
+from ackernav.evaluation.outcome import classify
 from ackernav.robot import RobotProfile, load_profile
 from ackernav.sim import SimOptions, Simulator
 from ackernav.world import load_world
@@ -153,7 +153,16 @@ def test_bad_robot_input(extra: list[str], message: str, tmp_path: Path,
     assert not (tmp_path / "run").exists()
 
 
-def test_start_is_for_the_robot(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    rc = main(["park", SCENE, "--side", "right", "--start", "4,4.3,0", "-o",
-               str(tmp_path / "run")])
-    assert rc == 2 and "--start is for" in capsys.readouterr().err
+def test_start_moves_the_simulated_start(tmp_path: Path,
+                                        capsys: pytest.CaptureFixture[str]) -> None:
+    # The simulator starts the trial at --start too (the robot is told it; no noise: no
+    # perturbation of the true start).
+    rc = main(["park", SCENE, "--side", "right", "--start", "5,4.3,0", "--noise", "none",
+               "--max-time-s", "1", "--no-record", "--json", "-o", str(tmp_path / "run")])
+    assert rc == 0
+    s = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    assert s["actual_start"] == pytest.approx([5.0, 4.3, 0.0])
+    assert s["sim_time_s"] == pytest.approx(1.0)
+    rc = main(["park", SCENE, "--side", "right", "--start", "50,4.3,0", "--no-record",
+               "-o", str(tmp_path / "far")])
+    assert rc == 2 and "outside the map" in capsys.readouterr().err

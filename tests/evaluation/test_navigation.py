@@ -5,9 +5,10 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+from ackernav.evaluation.navigation import NavigationRequest, run_navigation
 from ackernav.geometry.se2 import Pose2D
-from ackernav.missions.goto import NavigationRequest, run_navigation
 from ackernav.missions.stack import StackOptions
+from ackernav.navigation.navigator import NavigatorOptions
 from ackernav.robot import load_profile
 from ackernav.world import load_world
 
@@ -15,13 +16,20 @@ from ackernav.world import load_world
 def test_short_goal_is_reached_and_written(tmp_path: Path) -> None:
     world = load_world("public_parking")
     req = NavigationRequest(world, load_profile("hunter2"),
-                            StackOptions(pose_source="ground_truth", noise="none",
-                                         perturb_start=False),
-                            seed=0, goal=Pose2D(9.0, 4.3, 0.0))
+                            StackOptions(pose_source="ground_truth", noise="none"),
+                            seed=0, goal=Pose2D(9.0, 4.3, 0.0), perturb_start=False)
     s = run_navigation(req, tmp_path / "run")
     assert s["outcome"] == "reached_clean"
     assert s["collision_count"] == 0 and s["recovery_count"] == 0
-    assert s["final_error_m"] <= 0.25
+    assert "final_error_m" not in s
+    assert s["true_final_error_m"] <= 0.25
+    # On the true pose the navigator stops within its own goal tolerance.
+    assert s["true_final_error_m"] <= NavigatorOptions().xy_goal_tolerance + 1e-6
+    assert s["true_final_yaw_error_deg"] <= 15.0
+    assert s["mission_status"] == "succeeded" and s["end_reason"] == "mission done"
+    assert s["longest_stop_s"] <= 1.0
+    assert 0.0 < s["min_clearance_m"] < 5.0
+    assert s["actual_start"] == [world.start_pose.x, world.start_pose.y, world.start_pose.yaw]
     assert 4.5 < s["path_length_m"] < 6.0
     assert s["cross_track_rms_m"] < 0.05
     saved = json.loads((tmp_path / "run" / "summary.json").read_text())
@@ -37,7 +45,26 @@ def test_amcl_pose_is_refined_against_the_map() -> None:
                             seed=1, goal=Pose2D(9.0, 4.3, 0.0))
     s = run_navigation(req)
     assert s["reached"] and s["collision_count"] == 0
+    assert s["actual_start"] != s["start"]     # perturbed; the robot is told the nominal one
     assert s["pose_refinement"] == {"scan_match": True, "smoothed_map_to_odom": True}
     assert s["navigation_pose_rms_m"] < 0.03
     assert s["navigation_pose_rms_m"] < s["localization_rms_m"]
     assert s["cross_track_rms_true_m"] < 0.05
+
+
+def test_over_the_time_budget_the_trial_fails() -> None:
+    # The budget: time_factor x the planned route's time at the nominal speed (at least
+    # min_time_s); the evaluator's TimeBudget ends the run, the outcome is failed.
+    world = load_world("public_parking")
+    req = NavigationRequest(world, load_profile("hunter2"),
+                            StackOptions(pose_source="ground_truth", noise="none"),
+                            seed=0, goal=Pose2D(9.0, 4.3, 0.0), perturb_start=False,
+                            time_factor=0.3, min_time_s=1.0)
+    s = run_navigation(req)
+    assert s["outcome"] == "failed" and not s["reached"]
+    assert s["mission_status"] == "active"
+    assert s["failure_reason"].startswith("timeout after")
+    assert "budget" in s["failure_reason"]
+    assert s["time_to_goal_s"] is None
+    # 0.3 x about 4.7 m at 0.5 m/s: under 3 s of robot time.
+    assert 1.0 < s["sim_time_s"] < 3.5

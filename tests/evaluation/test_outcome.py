@@ -6,8 +6,8 @@ import math
 
 import pytest
 
-from ackernav.geometry.se2 import Pose2D
-from ackernav.parking.outcome import (
+from ackernav.evaluation.outcome import (
+    COMPLETED_CLASSES,
     OUTCOME_CLASSES,
     ContactRecord,
     ParkingOutcome,
@@ -16,6 +16,7 @@ from ackernav.parking.outcome import (
     contact_side,
     slot_offsets,
 )
+from ackernav.geometry.se2 import Pose2D
 from ackernav.robot.profile import load_profile
 from ackernav.world import load_world
 
@@ -120,12 +121,47 @@ def test_first_contact_decides_the_side() -> None:
     assert _classify(_base_pose("right_1", 0.0, 0.0, 0.0), contacts).contact_side == "side"
 
 
-def test_not_detected_wins_over_everything() -> None:
+def test_contact_wins_over_everything() -> None:
+    # A contact decides the class even when no slot was reported (contact is first).
     out = _classify(_base_pose("right_1", 0.0, 0.0, 0.0), (ContactRecord("k", "kerb"),),
                     detected=False)
+    assert out.outcome == "contact"
+    assert out.contact_side == "back"
+    assert not out.completed
+    out = classify(WORLD, FP, _base_pose("right_1", 0.0, 0.0, 0.0),
+                   [ContactRecord("k", "kerb")], True, parkable_exists=False, finished=False)
+    assert out.outcome == "contact"
+
+
+def test_not_detected_wins_over_the_final_pose() -> None:
+    out = _classify(_base_pose("right_1", 0.0, 0.0, 0.0), detected=False)
     assert out.outcome == "not_detected"
     assert out.contact_side is None
     assert not out.completed
+    # Also over an unfinished manoeuvre.
+    out = classify(WORLD, FP, _base_pose("right_1", 0.0, 0.0, 0.0), [], False,
+                   finished=False)
+    assert out.outcome == "not_detected"
+
+
+def test_nothing_reported_where_nothing_was_parkable_is_none_found_ok() -> None:
+    out = classify(WORLD, FP, _base_pose("right_1", 0.0, 0.0, 0.0), [], False,
+                   parkable_exists=False)
+    assert out.outcome == "none_found_ok"
+    assert not out.completed
+    # A report where nothing was parkable is judged on the final pose as usual.
+    out = classify(WORLD, FP, _base_pose("right_1", 0.0, 0.0, 0.0), [], True,
+                   parkable_exists=False)
+    assert out.outcome == "correct"
+
+
+def test_an_unfinished_manoeuvre_is_aborted_whatever_the_pose() -> None:
+    for pose in (_base_pose("right_1", 0.0, 0.0, 0.0),                  # would be correct
+                 _base_pose("right_1", 0.0, 0.5 - FP.width_m / 2 + 0.01, 0.0)):  # outside
+        out = classify(WORLD, FP, pose, [], True, finished=False)
+        assert out.outcome == "aborted"
+        assert not out.completed
+        assert out.slot == "right_1"
 
 
 def test_heading_error_is_taken_modulo_pi() -> None:
@@ -169,6 +205,17 @@ def test_class_counts_has_every_class() -> None:
             _classify(_base_pose("right_1", 0.0, 0.0, 5.0))]
     counts = class_counts(outs)
     assert list(counts) == list(OUTCOME_CLASSES)
-    assert counts == {"not_detected": 1, "contact": 0, "partly_outside": 0, "very_close": 0,
-                      "slightly_deviated": 1, "correct": 2}
+    assert counts == {"contact": 0, "none_found_ok": 0, "not_detected": 1, "aborted": 0,
+                      "partly_outside": 0, "very_close": 0, "slightly_deviated": 1,
+                      "correct": 2}
     assert class_counts([]) == dict.fromkeys(OUTCOME_CLASSES, 0)
+
+
+def test_classes_in_order_of_precedence_and_the_completed_ones() -> None:
+    from ackernav.evaluation import outcome
+    from ackernav.parking.outcome import OutcomeBounds
+
+    assert OUTCOME_CLASSES == ("contact", "none_found_ok", "not_detected", "aborted",
+                               "partly_outside", "very_close", "slightly_deviated", "correct")
+    assert OUTCOME_CLASSES[4:] == COMPLETED_CLASSES
+    assert outcome.OutcomeBounds is OutcomeBounds   # re-exported, not a copy

@@ -39,13 +39,17 @@ def test_specs_cover_routes_controllers_and_seeds() -> None:
 
 
 def test_a_short_goal_trial_reaches_cleanly() -> None:
-    spec = {"trial_id": "t", "scene": "public_parking", "goal": [8.0, 4.3, 0.0], "seed": 0,
-            "config": "rpp", "stack": {"controller": "rpp", "pose_source": "ground_truth",
-                                       "noise": "none", "perturb_start": False}}
+    # A spec as trial_specs writes it (its stack mapping, the start not perturbed), with a
+    # goal instead of the route.
+    spec = trial_specs({"aisle": "public_parking"}, ("rpp",), 1, "ground_truth", "none",
+                       perturb_start=False)[0]
+    spec.pop("route")
+    spec["goal"] = [8.0, 4.3, 0.0]
     r = navigation_trial(spec)
     assert r["outcome"] == "reached_clean" and r["reached"]
     assert r["collision_count"] == 0 and r["config"] == "rpp"
-    assert r["final_error_m"] <= 0.25
+    assert r["true_final_error_m"] <= 0.25
+    assert r["actual_start"] == r["start"]
     assert "events" not in r and isinstance(r["event_counts"], dict)
 
 

@@ -46,6 +46,15 @@ def test_aggregate_counts_classes_and_means() -> None:
     assert empty["trials"] == 0 and empty["reached_rate"] is None
 
 
+def test_a_trial_reached_after_a_stop_is_not_counted_failed() -> None:
+    # reached_after_stop (a true stop > 1 s on the way; the evaluator's new class) is a
+    # reached trial: it must not land in the thesis table's failed column.
+    b = aggregate([_rec("reached_after_stop"), _rec("reached_clean")])
+    assert b["reached_rate"] == pytest.approx(1.0)
+    assert b["failed"] == 0
+    assert outcome_of({"outcome": "reached_after_stop"}) != "failed"
+
+
 def test_thesis_rows_match_reference_section_5() -> None:
     rows = {r: avoidance_row(r) for r in AVOIDANCE_ROUTES}
     assert [(rows[r]["reached_clean"], rows[r]["reached_after_recovery"], rows[r]["failed"])

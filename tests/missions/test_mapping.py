@@ -1,93 +1,35 @@
-"""A short mapping drive in a small scene: the map agrees with the scene, the trajectory
-error is low and far below the odometry's, and the map is in the first pose's odom frame."""
+"""The mapping mission on any Robot: the Mapper gets scans and odometry only (every
+``scan_every``-th scan, odometry interpolated at its stamp); a route follower on the SLAM
+pose or the caller's command drives. Judging maps on the truth: tests/evaluation."""
 
 from __future__ import annotations
 
 import math
-from typing import Any
 
 import numpy as np
 import pytest
 
-from ackernav.geometry.se2 import Pose2D
-from ackernav.maps.grid import GridGeometry, OccupancyGrid
-from ackernav.maps.raster import rasterize_world
+from ackernav.geometry.se2 import Pose2D, relative
 from ackernav.missions.mapping import (
     MappingError,
+    MappingMission,
     MappingOptions,
-    map_agreement,
     odometry_at,
-    run_mapping,
 )
-from ackernav.robot.interface import Odometry
-from ackernav.world import World, scene_from_mapping
+from ackernav.missions.runner import RunOptions, run_mission
+from ackernav.robot import load_profile
+from ackernav.robot.interface import Observation, Odometry, SteerCommand, Twist
+from ackernav.sim import SimOptions, Simulator
+from ackernav.sim.simulator import SimRobot
+from ackernav.world import load_world
+from ackernav.world.model import Route
 
 
-def _yard() -> World:
-    wall = {"type": "wall", "width_m": 0.2}
-    data: dict[str, Any] = {
-        "name": "yard",
-        "bounds": [-1, -1, 25, 15],
-        "obstacles": [
-            {**wall, "name": "s", "points": [[0, 0.1], [24, 0.1]]},
-            {**wall, "name": "n", "points": [[0, 13.9], [24, 13.9]]},
-            {**wall, "name": "w", "points": [[0.1, 0], [0.1, 14]]},
-            {**wall, "name": "e", "points": [[23.9, 0], [23.9, 14]]},
-            {"type": "box", "name": "b1", "center": [8, 6.5], "size_m": [3, 1.5], "yaw_rad": 0.3},
-            {"type": "box", "name": "b2", "center": [14, 1.6], "size_m": [1, 1]},
-            {"type": "circle", "name": "t1", "center": [12, 9], "radius_m": 0.4},
-            {"type": "circle", "name": "t2", "center": [20, 7], "radius_m": 0.3},
-            {"type": "polygon", "name": "hut", "points": [[2, 9], [5, 9], [5, 12], [2, 12]]},
-        ],
-        "routes": {"loop": {"start": [3, 3.5, 0], "goal": [18, 11, math.pi / 2],
-                            "waypoints": [[18, 3.5]]}},
-    }
-    return scene_from_mapping(data)
-
-
-@pytest.fixture(scope="module")
-def drive() -> Any:
-    world = _yard()
-    return world, run_mapping(world, "loop", seed=3, noise="default",
-                              options=MappingOptions(max_distance_m=14.0))
-
-
-def test_short_drive_maps_the_scene(drive: Any) -> None:
-    world, r = drive
-    assert r.distance_m == pytest.approx(14.0, abs=0.6)
-    assert r.contacts == 0
-    assert r.estimate.shape == r.truth.shape == r.odometry.shape
-    np.testing.assert_allclose(r.estimate[0], 0.0, atol=1e-12)  # map frame = first pose
-    ate, odo = r.ate_m(), r.ate_m(r.odometry)
-    assert ate <= 0.05
-    assert odo > 2.0 * ate  # the default noise drifts; SLAM corrects it
-    a = map_agreement(r.grid, rasterize_world(world, 0.05), r.start)
-    assert a["map_agreement"] >= 0.95
-    assert a["occupied_precision_1cell"] >= 0.8
-    assert a["known_cells"] > 20000
-    assert r.realtime_factor > 0.0
-
-
-def test_agreement_drops_when_the_map_is_misplaced(drive: Any) -> None:
-    world, r = drive
-    truth = rasterize_world(world, 0.05)
-    good = map_agreement(r.grid, truth, r.start)["occupied_precision_1cell"]
-    s = r.start
-    moved = map_agreement(r.grid, truth, Pose2D(s.x + 0.5, s.y, s.yaw + 0.05))
-    assert moved["occupied_precision_1cell"] < good - 0.3
-
-
-def test_map_agreement_of_a_known_grid() -> None:
-    geo = GridGeometry(10, 10, 0.1, 0.0, 0.0)
-    truth = OccupancyGrid(geo, np.zeros((10, 10), np.int8))
-    truth.data[5, :] = 100
-    built = OccupancyGrid(geo, np.full((10, 10), -1, np.int8))
-    built.data[4:7, :] = 0
-    built.data[5, :5] = 100  # half of the wall seen, the rest wrongly free
-    a = map_agreement(built, truth, Pose2D(0.0, 0.0, 0.0))
-    assert a["known_cells"] == 30
-    assert a["map_agreement"] == pytest.approx(25 / 30)
-    assert a["occupied_precision_1cell"] == 1.0
+def _mission(route: Route | None = None, start: Pose2D | None = None,
+             **kw: object) -> MappingMission:
+    m = load_profile("hunter2").laser_mount
+    return MappingMission((m.x_m, m.y_m, m.yaw_rad), MappingOptions(**kw),  # type: ignore[arg-type]
+                          route, load_profile("hunter2").wheelbase_m, start)
 
 
 def test_odometry_interpolation() -> None:
@@ -99,12 +41,10 @@ def test_odometry_interpolation() -> None:
     np.testing.assert_allclose(odometry_at(200, a, b), [1.0, 0.0, 0.2], atol=1e-12)
 
 
-def test_unknown_route_is_an_error() -> None:
-    from ackernav.errors import ConfigError
+def test_mapping_error_is_an_ackernav_error() -> None:
+    from ackernav.errors import AckernavError
 
-    with pytest.raises(ConfigError, match="unknown route 'nope'"):
-        run_mapping(_yard(), "nope")
-    assert issubclass(MappingError, Exception)
+    assert issubclass(MappingError, AckernavError)
 
 
 def test_drive_defaults_hold_drift_without_loops() -> None:
@@ -115,23 +55,74 @@ def test_drive_defaults_hold_drift_without_loops() -> None:
     assert not m.fuse_odometry
 
 
-def test_teleop_session_maps_what_the_keys_drove() -> None:
-    from ackernav.missions.mapping import TeleopMapping
-    from ackernav.sim.teleop import TeleopState, key_script
 
-    world = _yard()
-    session = TeleopMapping(world, seed=5, start=Pose2D(3.0, 3.5, 0.0))
-    state = TeleopState.for_profile(session.profile)
-    for keys in key_script("up*6 5s left*2 5s right*2 space 1s", 0.05):
-        for key in keys:
-            state = state.press(key)
-        if state.quit:
-            break
-        session.step(state.command)
-    r = session.finish()
-    assert r.route_name == "teleop" and r.contacts == 0
-    assert session.steps == 220 and r.sim_time_s == pytest.approx(11.0)
-    assert r.distance_m == pytest.approx(0.6 * 10.0, abs=0.6)
-    assert r.ate_m() <= 0.05
-    a = map_agreement(r.grid, rasterize_world(world, 0.05), r.start)
-    assert a["map_agreement"] >= 0.95 and a["occupied_precision_1cell"] >= 0.9
+
+def test_keyboard_mission_maps_every_second_scan_while_the_caller_drives() -> None:
+    world = load_world("public_parking")
+    robot = SimRobot(Simulator(world, load_profile("hunter2"), SimOptions(noise="none")))
+    first = robot.reset(0, start=world.start_pose)
+    mission = _mission(start=world.start_pose)
+    mission.command = Twist(0.4, 0.0)
+    seen: list[np.ndarray] = []   # the truth at each observation the mission ticked on
+    result = run_mission(robot, mission, RunOptions(max_time_s=2.0), initial_observation=first,
+                         on_tick=lambda t, obs, cmd: seen.append(robot.true_pose().as_array()))
+    # No route: the mission never ends by itself; the caller's command drove it.
+    assert result.timed_out and not mission.done and mission.status == "active"
+    assert mission.scan_count > 10
+    assert len(mission.stamps) == math.ceil(mission.scan_count / 2)
+    assert mission.stamps == sorted(mission.stamps)
+    assert len(mission.est) == len(mission.odo) == len(mission.stamps)
+    np.testing.assert_allclose(mission.est[0], 0.0, atol=1e-12)   # map frame = first pose
+    # The SLAM pose is in the odom frame of the first pose, pose_estimate in the map frame
+    # of the start it was given (the true start here: no perturbation, no noise).
+    true = seen[-1]
+    assert mission.here[0] > 0.5                           # driven straight ahead
+    np.testing.assert_allclose(mission.here, relative(world.start_pose.as_array(), true),
+                               atol=0.03)
+    np.testing.assert_allclose(mission.pose_estimate, true, atol=0.03)
+    rep = mission.report()
+    assert rep["mission_status"] == "active"
+    assert rep["scans_seen"] == mission.scan_count
+    assert rep["scans_mapped"] == len(mission.stamps)
+    grid = mission.finish()
+    assert grid.data.size > 0 and np.any(grid.data >= 65)
+
+
+def test_route_mission_stops_at_its_distance_cap() -> None:
+    world = load_world("public_parking")
+    route = next(iter(world.routes.values()))
+    robot = SimRobot(Simulator(world, load_profile("hunter2"), SimOptions(noise="none")))
+    first = robot.reset(0, start=route.start)
+    mission = _mission(route, max_distance_m=1.5)
+    assert mission.start_pose == route.start          # the route's nominal start
+    cmds: list[object] = []
+    result = run_mission(robot, mission, RunOptions(max_time_s=30.0),
+                         initial_observation=first,
+                         on_tick=lambda t, obs, cmd: cmds.append(cmd))
+    assert result.end_reason == "mission done"
+    assert mission.done and mission.status == "succeeded"
+    assert mission.follower is not None and mission.follower.progress_m >= 1.5
+    assert all(isinstance(c, SteerCommand) for c in cmds)
+    assert mission.report()["mission_status"] == "succeeded"
+
+
+def test_a_stuck_route_drive_is_a_mapping_error() -> None:
+    # The robot never moves (odometry stands still): no progress along the route.
+    world = load_world("public_parking")
+    route = next(iter(world.routes.values()))
+    mission = _mission(route, stall_timeout_s=1.0)
+    odom = Odometry(0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+    mission.start(Observation(0, odom))
+    with pytest.raises(MappingError, match="no progress along the route for 1 s"):
+        for k in range(1, 100):
+            mission.tick(0.05 * k, Observation(k * 50_000_000,
+                                               Odometry(k * 50_000_000, 0.0, 0.0, 0.0, 0.0,
+                                                        0.0, 0.0)))
+    assert not mission.done
+
+
+def test_finishing_without_a_scan_is_a_mapping_error() -> None:
+    mission = _mission()
+    mission.start(Observation(0, Odometry(0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)))
+    with pytest.raises(MappingError, match="no scans were taken"):
+        mission.finish()

@@ -24,7 +24,7 @@ from ackernav.interop.can.sim_plant import (
     SimulatorLaser,
     SimulatorPlant,
 )
-from ackernav.missions.live import drive
+from ackernav.missions.goto import drive
 from ackernav.missions.stack import StackOptions
 from ackernav.robot import RobotProfile, load_profile
 from ackernav.robot.interface import Robot, SteerCommand, Twist
@@ -34,7 +34,7 @@ from ackernav.world import load_world
 
 GOAL = Pose2D(10.0, 5.0, 0.0)   # an S-bend to the left from public_parking's start
 MISSION_S = 2.0
-OPTIONS = StackOptions(pose_source="odometry", noise="none", perturb_start=False)
+OPTIONS = StackOptions(pose_source="odometry", noise="none")   # no start perturbation
 # One plan, no 1 Hz replanning: Hybrid A* is a discrete search, so a start pose 0.3 mm away
 # may give another path, and the unquantised simulator drifts that much from the bus.
 ONE_PLAN = dataclasses.replace(OPTIONS, navigator=dataclasses.replace(

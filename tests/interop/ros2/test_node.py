@@ -229,7 +229,7 @@ def test_a_goal_in_another_frame_is_refused(rclpy: fake_rclpy.FakeRclpy,
 def test_a_park_request_parks(rclpy: fake_rclpy.FakeRclpy,
                               mission: tuple[MissionNode, SimClock],
                               profile: RobotProfile) -> None:
-    from ackernav.parking.outcome import classify
+    from ackernav.evaluation.outcome import classify
 
     node_, clock = mission
     rclpy.node.push("/park", m.msg_type("std_msgs/msg/String")(data="right_0"))
