@@ -3,16 +3,15 @@
 from __future__ import annotations
 
 import json
-from pathlib import Path
 
 import numpy as np
 import pytest
 
 from ackernav.cli import main
+from ackernav.datasets import dataset
 from ackernav.maps import load_map
 
-PBF = (Path(__file__).resolve().parents[2] / ".." / "shared" / "data" / "osm" / "liechtenstein"
-       / "liechtenstein-2013-08-03.osm.pbf")
+PBF = dataset("osm/liechtenstein/liechtenstein-2013-08-03.osm.pbf")
 
 
 def test_export_and_show(tmp_path, capsys):
@@ -32,7 +31,6 @@ def test_show_missing_map_is_an_error(tmp_path, capsys):
     assert "map YAML not found" in capsys.readouterr().err
 
 
-@pytest.mark.skipif(not PBF.exists(), reason=f"OSM extract not found at {PBF}")
 def test_osm_import_normalises_bbox(tmp_path, capsys):
     rc = main(["osm", "import", str(PBF), "-o", str(tmp_path / "v.yaml"), "--bbox",
                "47.136,9.518,47.130,9.526", "--scale", "0.5", "--json"])

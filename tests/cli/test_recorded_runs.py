@@ -14,10 +14,10 @@ import numpy as np
 import pytest
 
 from ackernav.cli import main
+from ackernav.datasets import dataset
 from ackernav.interop.bag import open_bag
 
-_REAL = (Path(__file__).resolve().parents[2] / ".." / "shared" / "data" / "bags"
-         / "pioneer3dx_bham_lgfloor2" / "lgfloor2.bag")
+_REAL = dataset("bags/pioneer3dx_bham_lgfloor2/lgfloor2.bag")
 
 
 @pytest.fixture(scope="module")
@@ -155,7 +155,6 @@ def test_detect_slots_needs_a_scene_or_a_bag(tmp_path: Path,
     assert "does not exist" in capsys.readouterr().err
 
 
-@pytest.mark.skipif(not _REAL.exists(), reason="shared data absent: ../shared/data/bags/")
 @pytest.mark.parametrize("detector", ["scan_gaps", "side_beams"])
 def test_detect_slots_on_the_real_ros1_bag(detector: str,
                                            capsys: pytest.CaptureFixture[str]) -> None:

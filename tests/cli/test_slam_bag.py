@@ -9,14 +9,11 @@ from pathlib import Path
 import pytest
 
 from ackernav.cli import main
+from ackernav.datasets import dataset
 
-BAG = (Path(__file__).resolve().parents[2] / ".." / "shared" / "data" / "bags"
-       / "pioneer3dx_bham_lgfloor2" / "lgfloor2.bag")
-needs_bag = pytest.mark.skipif(not BAG.exists(),
-                               reason="shared bag data (../shared/data/bags) absent")
+BAG = dataset("bags/pioneer3dx_bham_lgfloor2/lgfloor2.bag")
 
 
-@needs_bag
 def test_slam_bag_slice_makes_a_map(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     from ackernav.maps.mapfile import load_map
 
@@ -34,7 +31,6 @@ def test_slam_bag_slice_makes_a_map(tmp_path: Path, capsys: pytest.CaptureFixtur
     assert (grid.data == 0).sum() > 5000
 
 
-@needs_bag
 def test_missing_scan_topic_names_it(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     rc = main(["slam", "bag", str(BAG), "--scan", "/scan", "-o", str(tmp_path / "m.yaml")])
     assert rc != 0
@@ -43,7 +39,6 @@ def test_missing_scan_topic_names_it(tmp_path: Path, capsys: pytest.CaptureFixtu
     assert not (tmp_path / "m.yaml").exists()
 
 
-@needs_bag
 def test_missing_odometry_names_it(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     rc = main(["slam", "bag", str(BAG), "--scan", "/base_scan", "--odom", "/odom",
                "--tf", "/tf_missing", "-o", str(tmp_path / "m.yaml")])

@@ -2,17 +2,13 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import pytest
 
+from ackernav.datasets import dataset
 from ackernav.interop.osm import OsmImportError, import_osm, parse_bbox
 
-DATA = Path(__file__).resolve().parents[2] / ".." / "shared" / "data" / "osm" / "liechtenstein"
-PBF = DATA / "liechtenstein-2013-08-03.osm.pbf"
+PBF = dataset("osm/liechtenstein/liechtenstein-2013-08-03.osm.pbf")
 VADUZ = (47.130, 9.518, 47.136, 9.526)
-
-needs_data = pytest.mark.skipif(not PBF.exists(), reason=f"OSM extract not found at {DATA}")
 
 
 def test_parse_bbox_normalises():
@@ -25,7 +21,6 @@ def test_parse_bbox_normalises():
         parse_bbox("1,2,1,4")
 
 
-@needs_data
 def test_vaduz_buildings_scaled_and_start_free():
     full = import_osm(PBF, VADUZ, scale=1.0)
     half = import_osm(PBF, (VADUZ[2], VADUZ[1], VADUZ[0], VADUZ[3]), scale=0.5)
@@ -45,7 +40,6 @@ def test_vaduz_buildings_scaled_and_start_free():
     assert w2.is_free(Point(start.x, start.y), clearance_m=0.99)
 
 
-@needs_data
 def test_scene_file_round_trip(tmp_path):
     from ackernav.world import load_world, save_scene
 
@@ -55,7 +49,6 @@ def test_scene_file_round_trip(tmp_path):
     assert len(back.obstacles) == len(result.world.obstacles)
 
 
-@needs_data
 def test_empty_bbox_and_unreadable_file(tmp_path):
     with pytest.raises(OsmImportError, match="no buildings, trees or barriers inside the box"):
         import_osm(PBF, (10.0, 10.0, 10.001, 10.001))

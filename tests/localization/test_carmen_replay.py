@@ -8,10 +8,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from ackernav.datasets import dataset
 from ackernav.localization import AmclOptions, LocalizationError
 from ackernav.localization.carmen_replay import build_map, make_scan, read_carmen, replay
 
-DATA = Path(__file__).resolve().parents[2] / ".." / "shared" / "data" / "slam"
+ACES = dataset("slam/aces/aces-corrected.log.gz")
 
 
 def _write_log(path: Path) -> None:
@@ -62,9 +63,8 @@ def test_build_map_marks_hits_and_free_space(tmp_path):
     assert (grid.data == -1).any()
 
 
-@pytest.mark.skipif(not (DATA / "aces").is_dir(), reason="shared data absent: ../shared/data/slam")
 def test_amcl_tracks_the_aces_log():
-    log = read_carmen(DATA / "aces" / "aces-corrected.log.gz")
+    log = read_carmen(ACES)
     a = 0.05
     opts = AmclOptions(robot_model_type="omnidirectional", alpha1=a, alpha2=a, alpha3=a,
                        alpha4=a, alpha5=a)

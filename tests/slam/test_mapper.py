@@ -8,14 +8,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from ackernav.datasets import dataset
 from ackernav.slam.evaluation import (
     absolute_trajectory_error,
     perturb_odometry,
     relative_pose_error,
 )
 
-DATA = Path(__file__).resolve().parents[2] / ".." / "shared" / "data" / "slam"
-INTEL = DATA / "intel" / "intel-corrected.log.gz"
+INTEL = dataset("slam/intel/intel-corrected.log.gz")
 
 
 def test_rpe_and_ate_of_known_errors() -> None:
@@ -38,7 +38,6 @@ def test_perturbation_is_seeded_and_scaled() -> None:
     assert np.std(inc) == pytest.approx(math.radians(2.0), rel=0.1)
 
 
-@pytest.mark.skipif(not INTEL.exists(), reason="shared SLAM data (../shared/data/slam) absent")
 def test_intel_prefix_meets_the_rpe_target(tmp_path: Path) -> None:
     from ackernav.maps.mapfile import load_map, save_map
     from ackernav.slam.carmen import read_carmen

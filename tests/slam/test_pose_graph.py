@@ -2,16 +2,15 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 import pytest
 
+from ackernav.datasets import dataset
 from ackernav.geometry.se2 import compose, relative
 from ackernav.slam import pose_graph as pg
 from ackernav.slam.g2o import read_g2o
 
-DATA = Path(__file__).resolve().parents[2] / ".." / "shared" / "data" / "slam"
+INTEL_G2O = dataset("slam/intel/intel.g2o")
 
 
 def _square_graph(rng: np.random.Generator, noise: float) -> tuple[pg.PoseGraph, np.ndarray]:
@@ -76,10 +75,8 @@ def test_robust_kernel_rejects_a_false_closure() -> None:
     assert err_robust < 0.05
 
 
-@pytest.mark.skipif(not (DATA / "intel" / "intel.g2o").exists(),
-                    reason="shared SLAM data (../shared/data/slam) is absent")
 def test_intel_g2o_reaches_the_optimum() -> None:
-    g = read_g2o(DATA / "intel" / "intel.g2o").graph
+    g = read_g2o(INTEL_G2O).graph
     res = pg.optimize(g, pg.PoseGraphOptions(initialization="chordal"))
     assert res.converged
     # chi2 optimum (checked against the SE-Sync-weighted optimum 52.348 in the benchmark)

@@ -18,7 +18,6 @@ HELP = ("SLAM: simulated mapping drives, the Intel / ACES / FR079 logs and the i
         "pose graphs")
 _ROUTES = "campus_buildings:route1,justice_park:route4"
 
-_DATA = Path(__file__).resolve().parents[3] / ".." / "shared" / "data" / "slam"
 _LOGS = {"intel": "intel/intel-corrected.log.gz", "aces": "aces/aces-corrected.log.gz",
          "fr079": "fr079/freiburg-079-corrected.log.gz"}
 _G2O = {"intel": "intel/intel.g2o", "MITb": "mit-killian/MITb.g2o"}
@@ -39,18 +38,33 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--g2o", default="intel,MITb", help="comma list ('' for none)")
     parser.add_argument("--scans", type=int, default=0, help="first N scans of each log")
     parser.add_argument("--seed", type=int, default=0, help="odometry noise seed")
-    parser.add_argument("--data", default=str(_DATA), help="folder of the SLAM data")
+    parser.add_argument("--data", default="",
+                        help="folder of the SLAM data (default: slam/ of the datasets folder, "
+                        "the repository's data/ or $ACKERNAV_DATA)")
     parser.add_argument("--pictures", default="", help="folder for map PNGs (optional)")
 
 
-def _log(name: str, args: argparse.Namespace) -> dict[str, Any]:
+def _data_file(folder: str, relative: str) -> Path:
+    """A SLAM data file: under ``--data`` when given, else ``slam/`` of the datasets folder."""
+    from ackernav.datasets import dataset
+    from ackernav.errors import ConfigError
+
+    if not folder:
+        return dataset(Path("slam") / relative)
+    path = Path(folder) / relative
+    if not path.exists():
+        raise ConfigError(f"--data {folder}: {relative} not found in it")
+    return path
+
+
+def _log(name: str, path: Path, args: argparse.Namespace) -> dict[str, Any]:
     import numpy as np
 
     from ackernav.slam.carmen import read_carmen
     from ackernav.slam.evaluation import perturb_odometry, relative_pose_error
     from ackernav.slam.offline import map_log
 
-    log = read_carmen(Path(args.data) / _LOGS[name])
+    log = read_carmen(path)
     if args.scans > 0:
         log = log.head(args.scans)
     odom = perturb_odometry(log.laser_poses, np.random.default_rng(args.seed), 0.05,
@@ -111,7 +125,7 @@ def _sim(specs: list[str], args: argparse.Namespace) -> dict[str, Any]:
             "by_route": by_route}
 
 
-def _graph(name: str, args: argparse.Namespace) -> dict[str, Any]:
+def _graph(name: str, path: Path) -> dict[str, Any]:
     import dataclasses
 
     import numpy as np
@@ -119,7 +133,7 @@ def _graph(name: str, args: argparse.Namespace) -> dict[str, Any]:
     from ackernav.slam.g2o import read_g2o
     from ackernav.slam.pose_graph import PoseGraphOptions, optimize, sesync_objective
 
-    g = read_g2o(Path(args.data) / _G2O[name]).graph
+    g = read_g2o(path).graph
     res = optimize(g, PoseGraphOptions(initialization="chordal"))
     # SE-Sync's objective: the same solver on the graph with SE-Sync's isotropic weights
     tau = 2.0 / np.trace(np.linalg.inv(g.information[:, :2, :2]), axis1=1, axis2=2)
@@ -153,6 +167,8 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
     for n in graphs:
         if n not in _G2O:
             raise SystemExit(f"unknown graph {n!r}; choose from {', '.join(_G2O)}")
+    log_files = {n: _data_file(args.data, _LOGS[n]) for n in logs}
+    graph_files = {n: _data_file(args.data, _G2O[n]) for n in graphs}
     return {
         "inputs": {"routes": routes, "sim_distance_m": args.sim_distance or "all",
                    "sim_noise": args.sim_noise, "sim_summary": "ate_m: worst route (aligned "
@@ -162,7 +178,7 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
                    "seed": args.seed, "noise": "5 % of distance on x, y; 2 deg per metre on "
                    "yaw (white, per scan increment)", "rpe_pairs_m": 1.0},
         "sim": _sim(routes, args),
-        "logs": {n: _log(n, args) for n in logs},
-        "g2o": {n: _graph(n, args) for n in graphs},
+        "logs": {n: _log(n, path, args) for n, path in log_files.items()},
+        "g2o": {n: _graph(n, path) for n, path in graph_files.items()},
         "calib_ms": calib_ms(),
     }

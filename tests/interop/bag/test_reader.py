@@ -10,15 +10,12 @@ import numpy as np
 import pytest
 
 from ackernav.cli import main
+from ackernav.datasets import dataset
 from ackernav.interop.bag import TopicNotFoundError, open_bag
 
-BAG = (Path(__file__).resolve().parents[3] / ".." / "shared" / "data" / "bags"
-       / "pioneer3dx_bham_lgfloor2" / "lgfloor2.bag")
-
-needs_bag = pytest.mark.skipif(not BAG.exists(), reason=f"shared data absent: {BAG}")
+BAG = dataset("bags/pioneer3dx_bham_lgfloor2/lgfloor2.bag")
 
 
-@needs_bag
 def test_bag_info_lists_topics_counts_and_duration(capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["bag", "info", str(BAG), "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
@@ -29,7 +26,6 @@ def test_bag_info_lists_topics_counts_and_duration(capsys: pytest.CaptureFixture
     assert "/base_scan     1640  sensor_msgs/msg/LaserScan" in capsys.readouterr().out
 
 
-@needs_bag
 def test_scans_into_records() -> None:
     with open_bag(BAG) as bag:
         scans = list(bag.scans("/base_scan"))
@@ -42,7 +38,6 @@ def test_scans_into_records() -> None:
     assert s.points().shape[1] == 2 and len(s.points()) > 100
 
 
-@needs_bag
 def test_odometry_from_tf_and_laser_mount() -> None:
     with open_bag(BAG) as bag:
         odom = bag.odometry_from_tf("odom", "base_link")
