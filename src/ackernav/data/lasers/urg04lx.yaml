@@ -1,4 +1,5 @@
-# Hokuyo URG-04LX, the thesis's CoppeliaSim model (shared/REFERENCE.md section 2).
+# Hokuyo URG-04LX, the thesis's CoppeliaSim model (CoppeliaSim's Hokuyo URG-04LX model, thesis
+# section 4.3; Hokuyo URG-04LX datasheet).
 name: urg04lx
 description: Hokuyo URG-04LX (about 240 deg, 682 beams, 10 Hz, 0.02-5.6 m)
 angle_min_rad: -2.0862

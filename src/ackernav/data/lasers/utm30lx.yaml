@@ -1,4 +1,4 @@
-# Hokuyo UTM-30LX, the thesis's real sensor (shared/REFERENCE.md section 2).
+# Hokuyo UTM-30LX, the thesis's real sensor (Hokuyo UTM-30LX datasheet; thesis section 4.2).
 name: utm30lx
 description: Hokuyo UTM-30LX (270 deg, 1081 beams, 40 Hz, 0.1-30 m)
 angle_min_rad: -2.356194

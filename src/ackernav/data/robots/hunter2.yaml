@@ -1,5 +1,5 @@
-# AgileX Hunter 2.0, figures from the AgileX spec sheet and CAN protocol V2 sheet
-# (see shared/REFERENCE.md section 1). base_link = rear-axle midpoint on the ground.
+# AgileX Hunter 2.0, figures from the AgileX Hunter 2.0 user manual (spec sheet), its CAN
+# protocol V2 sheet and the hunter_ros2 driver. base_link = rear-axle midpoint on the ground.
 name: hunter2
 description: AgileX Hunter 2.0 (spec sheet figures; central steering limit binds)
 wheelbase_m: 0.650
