@@ -258,7 +258,7 @@ def _pillar_corridor(stray: bool) -> list[DetectedSlot]:
 def test_stray_wall_hit_behind_a_pillar_keeps_its_near_face(stray: bool) -> None:
     # A single wall-noise hit behind each pillar once made them "touch the kerb": the depth
     # became their far face (1.5 m) and the planned manoeuvre parked 0.24 m towards the aisle
-    # (corridor trials, issue 8). The pillar is its main group of hits: depth 1.0 m either way.
+    # (in the corridor trials). The pillar is its main group of hits: depth 1.0 m either way.
     slots = _pillar_corridor(stray)
     assert len(slots) == 1
     s = slots[0]

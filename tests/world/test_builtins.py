@@ -1,4 +1,4 @@
-"""The six built-in scenarios: the geometry facts of issue 3's specifications, numerically."""
+"""The six built-in scenarios: the geometry facts of their specifications, numerically."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Scene files: the round trip and every kind of bad input named in issue 3."""
+"""Scene files: the round trip and every kind of bad input their format names."""
 
 from __future__ import annotations
 

@@ -1,5 +1,5 @@
 """Localisation in the loop: drive a route in the simulator and score pose sources against the
-ground truth; the ``experiments localization`` suite (issue 7) built on it.
+ground truth; the ``experiments localization`` suite built on it.
 
 One drive feeds every pose source the same odometry and scans (20 Hz ticks), so the motion
 models are compared on identical data. The route follower steers on the ground truth by
@@ -54,7 +54,7 @@ GLOBAL_SCENES = {"campus_buildings": ("route1", "route2"), "justice_park": ("rou
 MODEL_TYPES = {"ackermann": "ackermann", "omni": "omnidirectional",
                "differential": "differential"}
 # The experiment's laser model (all three motion models share it); Nav2's defaults otherwise.
-# See the report of issue 7: Nav2's 60 beams / sigma_hit 0.2 / z_hit 0.5 track at ~0.15 m.
+# Measured with this suite: Nav2's 60 beams / sigma_hit 0.2 / z_hit 0.5 track at ~0.15 m.
 EXPERIMENT_AMCL: dict[str, Any] = {"max_beams": 180, "sigma_hit": 0.05, "z_hit": 0.9,
                                    "z_rand": 0.1, "update_min_d": 0.1}
 # Global localisation needs a wider beam model (a 5 cm sigma finds no particle near the truth
