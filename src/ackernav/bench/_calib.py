@@ -1,4 +1,4 @@
-"""The fixed calibration workload of CONVENTIONS.md (median of 5 timings, in ms)."""
+"""The fixed calibration workload of docs/conventions.md (median of 5 timings, in ms)."""
 
 from __future__ import annotations
 

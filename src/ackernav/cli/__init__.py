@@ -12,6 +12,7 @@ from __future__ import annotations
 import argparse
 import importlib
 import pkgutil
+import re
 import sys
 from collections.abc import Sequence
 
@@ -55,7 +56,24 @@ def build_parser() -> argparse.ArgumentParser:
         if register is not None:
             register(commands)
     commands.finish()
+    _accept_negative_numbers(parser)
     return parser
+
+
+#: A value like ``-2,3,0`` or ``-33.9,18.4,-33.8,18.5`` (a pose, a box) or ``-1e-3``: a
+#: value, not an option, so ``--start -2,3,0`` works without ``=``.
+_NUMBERS = re.compile(r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?(,[-+]?(\d+\.?\d*|\.\d+)"
+                      r"([eE][-+]?\d+)?)*$")
+
+
+def _accept_negative_numbers(parser: argparse.ArgumentParser) -> None:
+    """Let every (sub)parser read negative numbers and number lists as values (argparse
+    alone takes ``-2,3,0`` for an unknown option)."""
+    parser._negative_number_matcher = _NUMBERS  # type: ignore[attr-defined]
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            for sub in action.choices.values():
+                _accept_negative_numbers(sub)
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -6,7 +6,7 @@ Deviations from Nav2, all for an Ackermann robot with steering lag:
   (2 / L_d^2, 2 / L_d); ``use_curvature_feedforward: false`` gives Nav2's 2 y / L_d^2;
 - paths with cusps are followed segment by segment: slow down to the cusp, stop, re-steer
   while standing (a creeping 1 mm/s command), then drive the next segment;
-- the proximity cost is read under the footprint centre (CONVENTIONS.md);
+- the proximity cost is read under the footprint centre (docs/conventions.md);
 - ``use_rotate_to_heading`` must be false and ``desired_linear_vel`` within the profile.
 """
 

@@ -1,1 +1,1 @@
-"""experiments layer of ackernav (see DESIGN.md)."""
+"""experiments layer of ackernav (docs/architecture.md)."""

@@ -4,7 +4,7 @@ and the slot-length sweep that measures how short a slot the planned manoeuvre p
 
 A trial is ``parking_trial(spec)``, a pure function of (scene, side, method, pose source,
 noise, seed); the seed is the trial index and the simulator draws the start perturbation
-and the per-trial noise from it (CONVENTIONS.md). Records go to ``results.jsonl`` as each
+and the per-trial noise from it (docs/conventions.md). Records go to ``results.jsonl`` as each
 trial finishes; a rerun in the same folder resumes. Random occupancy #1 parks on the left
 and #2 on the right, as in the thesis's tables 9 and 10 (``thesis.PARKING_VIRTUAL``).
 """

@@ -1,5 +1,5 @@
 """Aggregate navigation trial records into per-controller blocks and print them beside the
-thesis's rows (CONVENTIONS.md outcome classes)."""
+thesis's rows (docs/outcomes.md)."""
 
 from __future__ import annotations
 

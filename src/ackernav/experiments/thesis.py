@@ -1,8 +1,8 @@
-"""The thesis's published results as data (REFERENCE.md section 5; thesis tables 1-16).
+"""The thesis's published results as data (the thesis's tables 1-16).
 
 Avoidance: per route, the outcome of each of the 10 runs (tables 1-4) in our outcome classes.
 Parking: per experiment, the class of each run (tables 5-10 virtual, 12-15 real) in the
-parking classes of CONVENTIONS.md (``contact_<side>`` keeps the wall that was touched).
+parking classes of docs/outcomes.md (``contact_<side>`` keeps the wall that was touched).
 """
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""The robot's rectangular footprint in the frames of CONVENTIONS.md.
+"""The robot's rectangular footprint in the frames of docs/conventions.md.
 
 ``base_link`` is the rear-axle midpoint; the rectangle spans ``[-rear, length - rear]`` along
 x and ``[-width/2, width/2]`` along y, where ``rear`` is the distance from the rear axle to

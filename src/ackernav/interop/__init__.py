@@ -1,1 +1,1 @@
-"""interop layer of ackernav (see DESIGN.md)."""
+"""interop layer of ackernav (docs/architecture.md)."""

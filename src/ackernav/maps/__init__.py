@@ -1,4 +1,4 @@
-"""maps layer of ackernav (see DESIGN.md): occupancy grids, exact rasterisation, Nav2 map
+"""maps layer of ackernav (docs/architecture.md): occupancy grids, exact rasterisation, Nav2 map
 files, inflation, layered costmaps and SE(2) footprint costs."""
 
 from ackernav.maps.costmap import CostmapOptions, GlobalCostmap, LocalCostmap, costmap_from_grid

@@ -3,7 +3,7 @@ clearing with memory) and inflation, as a global costmap in the map frame and a 
 local costmap in the odom frame.
 
 Inflation uses the footprint radii about the footprint centre (``wheelbase/2`` ahead of
-base_link, CONVENTIONS.md): a cell's cost is the cost of putting the footprint *centre*
+base_link, docs/conventions.md): a cell's cost is the cost of putting the footprint *centre*
 there; ``footprint_cost`` converts base_link poses to centres itself.
 """
 

@@ -1,7 +1,7 @@
 """SE(2) footprint cost of many ``base_link`` poses on a ``Costmap2D`` (numba).
 
 For each pose: if the cost at the footprint centre (``wheelbase/2`` ahead of base_link,
-CONVENTIONS.md) is below the cost the inflation gives at the circumscribed radius, the
+docs/conventions.md) is below the cost the inflation gives at the circumscribed radius, the
 centre cost is returned (Nav2's shortcut; as in Nav2 it can miss a lethal cell up to one
 cell diagonal beyond the circumscribed circle, under a footprint corner: pass ``full=True``
 to rule it out). Otherwise the result is 254 if a lethal cell's open square meets the

@@ -1,1 +1,1 @@
-"""missions layer of ackernav (see DESIGN.md)."""
+"""missions layer of ackernav (docs/architecture.md)."""

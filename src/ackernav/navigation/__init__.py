@@ -1,1 +1,1 @@
-"""navigation layer of ackernav (see DESIGN.md)."""
+"""navigation layer of ackernav (docs/architecture.md)."""

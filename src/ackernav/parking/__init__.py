@@ -1,1 +1,1 @@
-"""parking layer of ackernav (see DESIGN.md)."""
+"""parking layer of ackernav (docs/architecture.md)."""

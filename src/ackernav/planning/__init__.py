@@ -1,4 +1,4 @@
-"""planning layer of ackernav (see DESIGN.md): analytic curves (Reeds-Shepp, Dubins), the
+"""planning layer of ackernav (docs/architecture.md): analytic curves (Reeds-Shepp, Dubins), the
 Nav2-style Hybrid-A* global planner, the cusp-keeping smoother and the path record.
 
 Planners are chosen by name::

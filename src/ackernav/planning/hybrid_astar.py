@@ -1,5 +1,5 @@
 """Hybrid-A* on a Nav2 costmap with the robot's rectangular footprint, with the semantics
-and parameter names of Nav2's SmacPlannerHybrid (REFERENCE.md section 3).
+and parameter names of Nav2's SmacPlannerHybrid.
 
 Example::
 

@@ -29,7 +29,7 @@ class LaserMount:
 
 @dataclass(frozen=True)
 class ActuatorLimits:
-    """Steering and drive actuator model (CONVENTIONS.md defaults where AgileX is silent)."""
+    """Steering and drive actuator model (docs/conventions.md defaults where AgileX is silent)."""
 
     max_steer_rate_radps: float = opt(gt=0.0, le=20.0)
     steer_time_constant_s: float = opt(ge=0.0, le=2.0)

@@ -1,4 +1,4 @@
-"""Noise profiles of the simulator (CONVENTIONS.md "realistic defaults").
+"""Noise profiles of the simulator (docs/conventions.md "realistic defaults").
 
 ``default``: laser range sigma 0.01 m and 1 % dropouts (NaN); odometry per-trial speed scale
 N(1, 0.02) and steering bias N(0, 0.005 rad) plus white noise on each speed and steering

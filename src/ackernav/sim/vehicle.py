@@ -1,5 +1,5 @@
 """Vehicle model: a kinematic bicycle at the rear axle driven through the actuator model
-(steering rate limit, first-order steering lag, acceleration limit; CONVENTIONS.md).
+(steering rate limit, first-order steering lag, acceleration limit; docs/conventions.md).
 
 Scalar ``math`` code: one physics step costs a few microseconds.
 """

@@ -1,1 +1,1 @@
-"""slam layer of ackernav (see DESIGN.md)."""
+"""slam layer of ackernav (docs/architecture.md)."""

@@ -1,1 +1,1 @@
-"""viz layer of ackernav (see DESIGN.md)."""
+"""viz layer of ackernav (docs/architecture.md)."""

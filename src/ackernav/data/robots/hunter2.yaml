@@ -21,7 +21,7 @@ laser_mount:                     # thesis 4.2: (0.216, 0, 0.305) from the body c
   y_m: 0.0
   z_m: 0.305
   yaw_rad: 0.0
-actuators:                       # not published by AgileX: CONVENTIONS.md assumptions
+actuators:                       # not published by AgileX: docs/conventions.md assumptions
   max_steer_rate_radps: 1.0
   steer_time_constant_s: 0.1
   max_accel_mps2: 1.0

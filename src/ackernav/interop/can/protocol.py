@@ -1,4 +1,4 @@
-"""AgileX CAN protocol V2 of the Hunter 2.0 (REFERENCE.md section 1): every frame of the
+"""AgileX CAN protocol V2 of the Hunter 2.0 (the protocol of AgileX's ugv_sdk): every frame of the
 sheet as a frozen record, encoded and decoded byte-exactly (big-endian, two's complement)."""
 
 from __future__ import annotations
