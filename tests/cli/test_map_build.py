@@ -76,8 +76,8 @@ def test_teleop_reads_a_script_from_a_pipe(tmp_path: Path, monkeypatch: pytest.M
 def test_interrupted_session_still_writes_a_valid_map(tmp_path: Path,
                                                       monkeypatch: pytest.MonkeyPatch,
                                                       capsys: pytest.CaptureFixture[str]) -> None:
-    from ackernav.maps.mapfile import load_map
     from ackernav.evaluation.mapping import TeleopMapping
+    from ackernav.maps.mapfile import load_map
 
     step = TeleopMapping.step
 

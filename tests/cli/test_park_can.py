@@ -18,6 +18,7 @@ import pytest
 pytest.importorskip("can")
 
 from ackernav.cli import main
+from ackernav.evaluation.outcome import classify
 from ackernav.interop.can.chassis_double import ChassisDoubleOptions
 from ackernav.interop.can.sim_plant import (
     LockstepChassis,
@@ -25,7 +26,6 @@ from ackernav.interop.can.sim_plant import (
     SimulatorPlant,
     lockstep_options,
 )
-from ackernav.evaluation.outcome import classify
 from ackernav.robot import RobotProfile, load_profile
 from ackernav.sim import SimOptions, Simulator
 from ackernav.world import load_world

@@ -139,7 +139,12 @@ def test_search_reports_the_first_corridor_slot_before_passing_it() -> None:
     assert r["detected"] and r["slot"] == "right_0"
     assert r["missed_slots"] == 0 and r["false_slots"] == 0
     assert 2.9 < r["detected_length_m"] < 3.1 and 0.95 < r["detected_depth_m"] < 1.15
-    assert "right_0" in r["parkable_free_slots"]
+    assert r["parkable_free_slots"][0] == "right_0"
+    # Stopped by the time limit mid-manoeuvre: the mission had not finished (aborted).
+    assert r["end_reason"].startswith("timeout") and r["mission_status"] == "active"
+    assert r["outcome"] == "aborted" and not r["success"] and not r["completed"]
+    assert 0.0 < r["min_clearance_m"] <= r["final_clearance_m"]
+    assert r["min_agent_distance_m"] == math.inf   # no pedestrians in the corridor
 
 
 def _mission_stand_in(reported: list[DetectedSlot], chosen: DetectedSlot | None,

@@ -10,9 +10,9 @@ import numpy as np
 import pytest
 from numpy.typing import NDArray
 
+from ackernav.evaluation.outcome import ContactRecord, ParkingOutcome, classify
 from ackernav.geometry.se2 import Pose2D, compose
 from ackernav.parking.detection import DetectedSlot, Side
-from ackernav.evaluation.outcome import ContactRecord, ParkingOutcome, classify
 from ackernav.parking.planned import PlannedManoeuvre
 from ackernav.parking.scan_gaps import ScanGapsDetector
 from ackernav.robot.interface import LaserScan, Odometry, SteerCommand, Twist

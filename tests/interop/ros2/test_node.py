@@ -193,7 +193,8 @@ def test_a_goal_gives_a_plan_and_cmd_vel(rclpy: fake_rclpy.FakeRclpy,
     goal = m.pose_stamped_to_msg(0, [8.0, 4.3, 0.0], "map")
     node.push("/goal_pose", goal)
     s = node_.poll()
-    assert s is not None and s["request"] == "goal" and s["reached"], s
+    assert s is not None and s["request"] == "goal" and s["reached_estimate"], s
+    assert s["ground_truth"] is False and "outcome" not in s
     plans = [m.path_from_msg(p) for p in node.published("/plan")]
     assert plans and np.hypot(*(plans[0].poses[-1, :2] - [8.0, 4.3])) < 0.05
     assert plans[0].frame_id == "map"
@@ -213,7 +214,7 @@ def test_a_goal_gives_a_plan_and_cmd_vel(rclpy: fake_rclpy.FakeRclpy,
     tf = m.tf_from_msg(node.published("/tf")[-1])[0]
     assert (tf.frame_id, tf.child_frame_id) == ("map", "odom")
     status = json.loads(node.published("/ackernav/status")[-1].data)
-    assert status["outcome"].startswith("reached")
+    assert status["outcome_estimate"].startswith("reached")
 
 
 def test_a_goal_in_another_frame_is_refused(rclpy: fake_rclpy.FakeRclpy,
@@ -308,7 +309,7 @@ def test_after_a_failed_mission_the_next_goal_starts_where_the_robot_is(
     true = clock.info.true_pose
     rclpy.node.push("/goal_pose", m.pose_stamped_to_msg(0, [8.0, 4.3, 0.0], "map"))
     s2 = node_.poll()
-    assert s2 is not None and s2.get("reached"), s2
+    assert s2 is not None and s2.get("reached_estimate"), s2
     start = s2["start"]
     assert math.hypot(start[0] - true.x, start[1] - true.y) < 0.1
     assert abs(start[2] - true.yaw) < 0.05
