@@ -71,7 +71,8 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
                    "speed_mps": args.speed_mps, "control_hz": args.control_hz,
                    "physics_hz": 1.0 / args.physics_dt_s, "laser": sim.laser.name,
                    "laser_hz": sim.laser.rate_hz, "beams": sim.laser.beams, "noise": args.noise,
-                   "collisions": "exact footprint every physics step", "repeats": args.repeats},
+                   "collisions": "exact footprint swept along every physics step",
+                   "repeats": args.repeats},
         "calib_ms": calib_ms(),
     }
 

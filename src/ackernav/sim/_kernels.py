@@ -1,5 +1,6 @@
 """Numba kernels of the simulator: the uniform bucket grid, exact ray casting, exact footprint
-contacts. Checked against shapely references in ``tests/sim``.
+contacts at a pose and swept along an arc. Checked against shapely references and dense
+sampling in ``tests/sim``.
 
 Geometry arrays: ``segs`` ``(S, 4)`` polygon edges oriented with the obstacle on their left
 (exterior rings counter-clockwise), ``circles`` ``(C, 3)`` static circles, ``agents`` ``(A, 3)``
@@ -16,7 +17,7 @@ import numpy as np
 from numba import njit
 from numpy.typing import NDArray
 
-__all__ = ["build_grid", "footprint_hits", "scan_ranges"]
+__all__ = ["build_grid", "footprint_hits", "scan_ranges", "sweep_hits"]
 
 F64 = NDArray[np.float64]
 I64 = NDArray[np.int64]
@@ -306,3 +307,262 @@ def _circle_box(cx: float, cy: float, r: float, c: float, s: float, rear: float,
     qx = min(max(lx, -rear), front) - lx
     qy = min(max(ly, -hw), hw) - ly
     return qx * qx + qy * qy <= r * r
+
+
+# Swept contacts ---------------------------------------------------------------------------
+# A rigid motion along a circular arc moves every point p on the rational circle
+#     p(w) = p + (w u + w^2 h u_perp) / (1 + h^2 w^2),   0 <= w <= tan(h) / h,
+# with u the point's displacement rate (its velocity times the motion's duration), h half the
+# turn and u_perp = (-u_y, u_x); h = 0 is a straight line. Distances to lines and points along
+# it are quadratics in w, solved in closed form: no sampling.
+
+_TOUCH_M = 1e-12  # slack of the closed tests, far below any geometry's precision
+_MAX_PIECE_RAD = 0.5 * math.pi  # the rational form needs |h| < pi / 2; split longer turns
+
+
+@njit(cache=True)
+def _w_end(h: float) -> float:  # pragma: no cover - numba
+    """Parameter w at the end of a motion turning by 2 h."""
+    if abs(h) < 1e-6:
+        return 1.0 + h * h / 3.0
+    return math.tan(h) / h
+
+
+@njit(cache=True)
+def _arc_point(px: float, py: float, ux: float, uy: float, h: float,
+               w: float) -> tuple[float, float]:  # pragma: no cover - numba
+    """Where the point p has moved at parameter w."""
+    d = 1.0 + h * h * w * w
+    return px + (w * ux - w * w * h * uy) / d, py + (w * uy + w * w * h * ux) / d
+
+
+@njit(cache=True)
+def _quad_roots(qa: float, qb: float, qc: float) -> tuple[int, float, float]:
+    """Real roots of qa w^2 + qb w + qc = 0 in the stable form; -1 when every w is one."""
+    if qa == 0.0:
+        if qb == 0.0:
+            return (-1 if qc == 0.0 else 0), 0.0, 0.0
+        return 1, -qc / qb, 0.0
+    disc = qb * qb - 4.0 * qa * qc
+    if disc < 0.0:
+        return 0, 0.0, 0.0
+    q = -0.5 * (qb + math.copysign(math.sqrt(disc), qb))
+    if q == 0.0:
+        return 1, 0.0, 0.0
+    return 2, q / qa, qc / q
+
+
+@njit(cache=True)
+def _arc_meets_segment(px: float, py: float, ux: float, uy: float, h: float, w_end: float,
+                       ax: float, ay: float, bx: float, by: float) -> bool:  # pragma: no cover
+    """True if the moving point p(w), 0 <= w <= w_end, meets the closed segment a-b."""
+    ex, ey = bx - ax, by - ay
+    length = math.hypot(ex, ey)
+    mx, my = ex / length, ey / length
+    k = mx * (py - ay) - my * (px - ax)   # signed distance to the segment's line
+    a = mx * uy - my * ux                 # its rate
+    b = mx * ux + my * uy                 # the rate along the line (turns into distance)
+    n, r0, r1 = _quad_roots(k * h * h + h * b, a, k)
+    if n < 0:  # sliding along the line: compare the spans
+        qx, qy = _arc_point(px, py, ux, uy, h, w_end)
+        t0 = mx * (px - ax) + my * (py - ay)
+        t1 = mx * (qx - ax) + my * (qy - ay)
+        return max(t0, t1) >= -_TOUCH_M and min(t0, t1) <= length + _TOUCH_M
+    slack = _TOUCH_M * w_end
+    for i in range(n):
+        w = r0 if i == 0 else r1
+        if -slack <= w <= w_end + slack:
+            qx, qy = _arc_point(px, py, ux, uy, h, min(max(w, 0.0), w_end))
+            t = mx * (qx - ax) + my * (qy - ay)
+            if -_TOUCH_M <= t <= length + _TOUCH_M:
+                return True
+    return False
+
+
+@njit(cache=True)
+def _arc_near_point(px: float, py: float, ux: float, uy: float, h: float, w_end: float,
+                    kx: float, ky: float, r: float) -> bool:  # pragma: no cover - numba
+    """True if the moving point p(w), 0 <= w <= w_end, comes within r of the point k.
+
+    (|p(w) - k|^2 - r^2) (1 + h^2 w^2) is the quadratic A w^2 + B w + C; test its minimum.
+    """
+    ex, ey = px - kx, py - ky
+    c = ex * ex + ey * ey - r * r
+    qa = c * h * h + 2.0 * h * (ey * ux - ex * uy) + ux * ux + uy * uy
+    qb = 2.0 * (ex * ux + ey * uy)
+    low = min(c, (qa * w_end + qb) * w_end + c)
+    if qa > 0.0 and 0.0 < -qb < 2.0 * qa * w_end:
+        low = min(low, c - qb * qb / (4.0 * qa))
+    return low <= 0.0
+
+
+@njit(cache=True)
+def _segment_sweep(ax: float, ay: float, bx: float, by: float, ds: float, dyaw: float,
+                   rear: float, front: float, hw: float) -> bool:  # pragma: no cover - numba
+    """True if the segment (in the body frame at the motion's start) touches the body box at
+    any time of the motion ``ds``, ``dyaw`` (|dyaw| <= pi / 2).
+
+    The first touch of a segment and a box puts a box corner on the segment or a segment end
+    on a box edge, so the start pose, the four corner arcs against the segment and the two
+    end arcs (relative to the body) against the four edges decide it exactly.
+    """
+    if _seg_box(ax, ay, bx, by, -rear, -hw, front, hw):
+        return True
+    h = 0.5 * dyaw
+    w_end = _w_end(h)
+    corners = ((-rear, -hw), (front, -hw), (front, hw), (-rear, hw))
+    for cx, cy in corners:
+        if _arc_meets_segment(cx, cy, ds - dyaw * cy, dyaw * cx, h, w_end, ax, ay, bx, by):
+            return True
+    for px, py in ((ax, ay), (bx, by)):
+        ux, uy = -ds + dyaw * py, -dyaw * px  # the world point as the body sees it
+        for i in range(4):
+            (x0, y0), (x1, y1) = corners[i], corners[(i + 1) % 4]
+            if _arc_meets_segment(px, py, ux, uy, -h, w_end, x0, y0, x1, y1):
+                return True
+    return False
+
+
+@njit(cache=True)
+def _circle_sweep(px: float, py: float, r: float, ds: float, dyaw: float, rear: float,
+                  front: float, hw: float) -> bool:  # pragma: no cover - numba
+    """True if the circle (centre in the body frame at the motion's start) touches the body
+    box at any time of the motion ``ds``, ``dyaw`` (|dyaw| <= pi / 2).
+
+    At a first touch the centre is r from a corner or r out from an edge, so the start pose,
+    the centre's arc (relative to the body) against the four corners and against the four
+    edges pushed out by r decide it exactly.
+    """
+    if _circle_box(px, py, r, 1.0, 0.0, rear, front, hw):
+        return True
+    h = -0.5 * dyaw
+    w_end = _w_end(h)
+    ux, uy = -ds + dyaw * py, -dyaw * px
+    for cx, cy in ((-rear, -hw), (front, -hw), (front, hw), (-rear, hw)):
+        if _arc_near_point(px, py, ux, uy, h, w_end, cx, cy, r):
+            return True
+    for x0, y0, x1, y1 in ((-rear, -hw - r, front, -hw - r), (front + r, -hw, front + r, hw),
+                           (front, hw + r, -rear, hw + r), (-rear - r, hw, -rear - r, -hw)):
+        if _arc_meets_segment(px, py, ux, uy, h, w_end, x0, y0, x1, y1):
+            return True
+    return False
+
+
+@njit(cache=True)
+def _pose_after(x: float, y: float, yaw: float, ds: float,
+                dyaw: float) -> tuple[float, float, float]:  # pragma: no cover - numba
+    """The pose after an arc of length ds turning by dyaw (as ``vehicle.arc``, yaw unwrapped)."""
+    if abs(dyaw) < 1e-9:
+        sinc, cosc = 1.0 - dyaw * dyaw / 6.0, dyaw / 2.0
+    else:
+        sinc, cosc = math.sin(dyaw) / dyaw, (1.0 - math.cos(dyaw)) / dyaw
+    c, s = math.cos(yaw), math.sin(yaw)
+    return x + ds * (c * sinc - s * cosc), y + ds * (s * sinc + c * cosc), yaw + dyaw
+
+
+@njit(cache=True)
+def _static_sweep(k: int, pose: F64, ds: float, dyaw: float, pieces: int, fp: F64, segs: F64,
+                  circles: F64) -> bool:  # pragma: no cover - numba
+    """True if static item k touches the footprint during the motion (in ``pieces`` parts)."""
+    ns = segs.shape[0]
+    for j in range(pieces):
+        x, y, yaw = _pose_after(pose[0], pose[1], pose[2], ds * j / pieces, dyaw * j / pieces)
+        c, s = math.cos(yaw), math.sin(yaw)
+        if k < ns:
+            ax, ay = segs[k, 0] - x, segs[k, 1] - y
+            bx, by = segs[k, 2] - x, segs[k, 3] - y
+            if _segment_sweep(c * ax + s * ay, -s * ax + c * ay, c * bx + s * by,
+                              -s * bx + c * by, ds / pieces, dyaw / pieces, fp[0], fp[1],
+                              fp[2]):
+                return True
+        else:
+            q = k - ns
+            cx, cy = circles[q, 0] - x, circles[q, 1] - y
+            if _circle_sweep(c * cx + s * cy, -s * cx + c * cy, circles[q, 2], ds / pieces,
+                             dyaw / pieces, fp[0], fp[1], fp[2]):
+                return True
+    return False
+
+
+@njit(cache=True)
+def _agent_sweep(a: int, pose: F64, ds: float, dyaw: float, pieces: int, tol: float, fp: F64,
+                 agents0: F64, agents1: F64) -> bool:  # pragma: no cover - numba
+    """True if agent a (moving straight from agents0[a] to agents1[a]) may touch the footprint
+    during the motion: in each of n parts it stands at its midpoint, its radius grown by half
+    its move in that part (<= tol), so the test is conservative by at most tol."""
+    dax, day = agents1[a, 0] - agents0[a, 0], agents1[a, 1] - agents0[a, 1]
+    move = math.hypot(dax, day)
+    n = max(pieces, int(math.ceil(0.5 * move / tol)))
+    r = agents0[a, 2] + 0.5 * move / n
+    for j in range(n):
+        x, y, yaw = _pose_after(pose[0], pose[1], pose[2], ds * j / n, dyaw * j / n)
+        c, s = math.cos(yaw), math.sin(yaw)
+        f = (j + 0.5) / n
+        cx = agents0[a, 0] + f * dax - x
+        cy = agents0[a, 1] + f * day - y
+        if _circle_sweep(c * cx + s * cy, -s * cx + c * cy, r, ds / n, dyaw / n, fp[0], fp[1],
+                         fp[2]):
+            return True
+    return False
+
+
+@njit(cache=True)
+def sweep_hits(pose: F64, motion: F64, fp: F64, segs: F64, circles: F64, agents0: F64,
+               agents1: F64, cell_start: I64, cell_items: I64, gp: F64, hits: I64) -> int:
+    """Items the rectangle ``fp = (rear, front, half_width)`` touches while base_link moves
+    from ``pose`` along the arc ``motion = (ds, dyaw, agent_tol)``.
+
+    Static items are exact; agents move straight from ``agents0`` to ``agents1`` meanwhile
+    and are conservative by at most ``agent_tol`` metres. Writes distinct item numbers
+    (segments, then circles, then agents) into ``hits`` and returns how many.
+    """
+    ds, dyaw, tol = motion[0], motion[1], motion[2]
+    rear, front, hw = fp[0], fp[1], fp[2]
+    reach = abs(ds) + abs(dyaw) * math.hypot(max(rear, front), hw)  # farthest any point goes
+    pieces = max(1, int(math.ceil(abs(dyaw) / _MAX_PIECE_RAD)))
+    c, s = math.cos(pose[2]), math.sin(pose[2])
+    x, y = pose[0], pose[1]
+    ns, nc = segs.shape[0], circles.shape[0]
+    xa, xb, ya, yb = np.inf, -np.inf, np.inf, -np.inf
+    for lx, ly in ((-rear, -hw), (front, -hw), (front, hw), (-rear, hw)):
+        wx, wy = x + c * lx - s * ly, y + s * lx + c * ly
+        xa, xb, ya, yb = min(xa, wx), max(xb, wx), min(ya, wy), max(yb, wy)
+    nx, ny, cell = int(gp[3]), int(gp[4]), gp[2]
+    ix0 = min(max(int(math.floor((xa - reach - gp[0]) / cell)), 0), nx - 1)
+    ix1 = min(max(int(math.floor((xb + reach - gp[0]) / cell)), 0), nx - 1)
+    iy0 = min(max(int(math.floor((ya - reach - gp[1]) / cell)), 0), ny - 1)
+    iy1 = min(max(int(math.floor((yb + reach - gp[1]) / cell)), 0), ny - 1)
+    n = 0
+    for iy in range(iy0, iy1 + 1):
+        for ix in range(ix0, ix1 + 1):
+            b = iy * nx + ix
+            for j in range(cell_start[b], cell_start[b + 1]):
+                k = cell_items[j]
+                seen = False
+                for i in range(n):
+                    if hits[i] == k:
+                        seen = True
+                if seen or n >= hits.shape[0]:
+                    continue
+                if k < ns:  # nothing farther than reach from the start box can be touched
+                    ax, ay = segs[k, 0] - x, segs[k, 1] - y
+                    bx, by = segs[k, 2] - x, segs[k, 3] - y
+                    near = _seg_box(c * ax + s * ay, -s * ax + c * ay, c * bx + s * by,
+                                    -s * bx + c * by, -rear - reach, -hw - reach,
+                                    front + reach, hw + reach)
+                else:
+                    q = k - ns
+                    near = _circle_box(circles[q, 0] - x, circles[q, 1] - y,
+                                       circles[q, 2] + reach, c, s, rear, front, hw)
+                if near and _static_sweep(k, pose, ds, dyaw, pieces, fp, segs, circles):
+                    hits[n] = k
+                    n += 1
+    for a in range(agents0.shape[0]):
+        move = math.hypot(agents1[a, 0] - agents0[a, 0], agents1[a, 1] - agents0[a, 1])
+        if n < hits.shape[0] and _circle_box(
+                agents0[a, 0] - x, agents0[a, 1] - y, agents0[a, 2] + move + reach, c, s,
+                rear, front, hw) and _agent_sweep(a, pose, ds, dyaw, pieces, tol, fp, agents0,
+                                                  agents1):
+            hits[n] = ns + nc + a
+            n += 1
+    return n

@@ -5,6 +5,18 @@ distance) on the bucket grid finds what touches the footprint's boundary or lies
 ``contacts`` adds a shapely STRtree test for a footprint wholly inside a polygon (which a
 robot driving from a free start cannot reach without touching an edge first) and describes
 each contact.
+
+``sweep_items`` tests the whole motion along one arc, not its end pose: the footprint swept
+along the arc, exactly. Every footprint point moves on a circle (a line when straight), and
+the first touch of the rectangle with an edge puts a rectangle corner on the edge or an edge
+end on a rectangle side (with a circle: the centre one radius from a corner or from a side),
+so the start pose plus those point-on-arc tests, each a quadratic solved in closed form, is
+exact for static obstacles whatever the step and however thin the obstacle. Agents move in a
+straight line over the motion (their positions at its ends); each is tested in parts short
+enough that it moves at most ``2 * agent_tol_m`` in one, standing at the part's midpoint with
+its radius grown by half that move: conservative, by at most ``agent_tol_m``. Only items the
+start footprint comes within the motion's reach of (the farthest any footprint point moves,
+``|ds| + |dyaw| * circumscribed radius about base_link``) get the exact tests.
 """
 
 from __future__ import annotations
@@ -21,7 +33,8 @@ from shapely.ops import nearest_points
 
 from ackernav.geometry.footprint import Footprint
 from ackernav.geometry.se2 import relative
-from ackernav.sim._kernels import footprint_hits
+from ackernav.sim._kernels import footprint_hits, sweep_hits
+from ackernav.sim.errors import SimError
 from ackernav.sim.scene import scene_geometry
 from ackernav.world.model import World
 
@@ -54,14 +67,21 @@ def robot_side(footprint: Footprint, pose: ArrayLike, point: ArrayLike) -> Robot
 
 
 class CollisionChecker:
-    """Exact footprint-versus-world contact tests at base_link poses."""
+    """Exact footprint-versus-world contact tests at base_link poses and along arcs."""
 
-    def __init__(self, world: World, footprint: Footprint, cell_m: float = 2.0) -> None:
+    def __init__(self, world: World, footprint: Footprint, cell_m: float = 2.0,
+                 agent_tol_m: float = 1e-3) -> None:
+        if not agent_tol_m > 0.0:
+            raise SimError(f"agent_tol_m must be > 0, got {agent_tol_m}")
         self.world = world
+        self.agent_tol_m = agent_tol_m
         self.footprint = footprint
         self._geom = scene_geometry(world, cell_m)
         self._fp = np.array([footprint.rear_m, footprint.front_m, footprint.width_m / 2.0])
         self._hits = np.empty(64, np.int64)
+        self._at = np.zeros(3)
+        self._motion = np.array([0.0, 0.0, agent_tol_m])  # ds, dyaw, agent tolerance
+        self._agent_shapes = ((0, 3), (len(world.agents), 3))
         self._no_agents = np.zeros((0, 3))
         self._agents_at: tuple[float, NDArray[np.float64]] = (math.nan, self._no_agents)
         self._poly_index = [k for k, ob in enumerate(world.obstacles) if not ob.is_circle]
@@ -75,7 +95,8 @@ class CollisionChecker:
         self.agent_wait_s = wait_s
         self._agents_at = (math.nan, self._no_agents)
 
-    def _agents(self, t_s: float) -> NDArray[np.float64]:
+    def agent_circles(self, t_s: float) -> NDArray[np.float64]:
+        """Agents ``(A, 3)`` (x, y, radius) at time ``t_s``, each delayed by its wait."""
         if not self.world.agents:
             return self._no_agents
         if self._agents_at[0] != t_s:  # one-entry cache: bisection asks many times per t
@@ -88,49 +109,94 @@ class CollisionChecker:
         """Kernel item numbers touching the footprint (segments, circles, then agents)."""
         g = self._geom
         n = footprint_hits(np.asarray(pose, dtype=float), self._fp, g.segments, g.circles,
-                           self._agents(t_s), g.cell_start, g.cell_items, g.grid, self._hits)
+                           self.agent_circles(t_s), g.cell_start, g.cell_items, g.grid, self._hits)
         return self._hits[:n].copy()
 
     def hit_names(self, pose: ArrayLike, t_s: float = 0.0) -> set[str]:
         """Names of the obstacles and agents the fast test finds touching the footprint."""
+        return self.item_names(self.hit_items(pose, t_s))
+
+    def item_names(self, items: NDArray[np.int64]) -> set[str]:
+        """Names of the obstacles and agents behind kernel item numbers."""
         g = self._geom
         out = set()
-        for k in self.hit_items(pose, t_s).tolist():
+        for k in items.tolist():
             if k >= g.item_count:
                 out.add(self.world.agents[k - g.item_count].name)
             else:
                 out.add(self.world.obstacles[g.owner(k)].name)
         return out
 
+    def sweep_items(self, pose: ArrayLike, ds_m: float, dyaw_rad: float,
+                    agents0: NDArray[np.float64] | None = None,
+                    agents1: NDArray[np.float64] | None = None) -> NDArray[np.int64]:
+        """Kernel item numbers the footprint touches while base_link moves from ``pose``
+        along the arc of length ``ds_m`` turning by ``dyaw_rad`` (exact, see the module
+        docstring), agents moving straight from ``agents0`` to ``agents1`` ``(A, 3)``
+        meanwhile (default: none)."""
+        return self._hits[:self._sweep(pose, ds_m, dyaw_rad, agents0, agents1)].copy()
+
+    def sweep_collides(self, pose: ArrayLike, ds_m: float, dyaw_rad: float,
+                       agents0: NDArray[np.float64] | None = None,
+                       agents1: NDArray[np.float64] | None = None) -> bool:
+        """True if anything touches the footprint during the motion of ``sweep_items``."""
+        return self._sweep(pose, ds_m, dyaw_rad, agents0, agents1) > 0
+
+    def _sweep(self, pose: ArrayLike, ds_m: float, dyaw_rad: float,
+               agents0: NDArray[np.float64] | None,
+               agents1: NDArray[np.float64] | None) -> int:
+        a0 = self._no_agents if agents0 is None else agents0
+        a1 = a0 if agents1 is None else agents1
+        if a0.shape != a1.shape or a0.shape not in self._agent_shapes:
+            raise SimError(f"agents0 and agents1 must both be ({len(self.world.agents)}, 3) "
+                           f"rows x, y, radius; got {a0.shape} and {a1.shape}")
+        g, at, motion = self._geom, self._at, self._motion  # buffers: runs every physics step
+        at[:] = pose
+        motion[0], motion[1] = ds_m, dyaw_rad
+        return int(sweep_hits(at, motion, self._fp, g.segments, g.circles,
+                              np.ascontiguousarray(a0, dtype=float),
+                              np.ascontiguousarray(a1, dtype=float), g.cell_start,
+                              g.cell_items, g.grid, self._hits))
+
     def collides(self, pose: ArrayLike, t_s: float = 0.0) -> bool:
         """True if anything touches the footprint at ``pose`` at time ``t_s`` (the fast
         boundary test: a footprint wholly inside a polygon is found by ``contacts`` only)."""
         g = self._geom
         return footprint_hits(np.asarray(pose, dtype=float), self._fp, g.segments, g.circles,
-                              self._agents(t_s), g.cell_start, g.cell_items, g.grid,
+                              self.agent_circles(t_s), g.cell_start, g.cell_items, g.grid,
                               self._hits) > 0
 
     def contacts(self, pose: ArrayLike, t_s: float = 0.0) -> tuple[Contact, ...]:
         """Every obstacle or agent touching the footprint at ``pose``, one Contact each."""
-        items = self.hit_items(pose, t_s)
         fp = self.footprint.polygon_at(pose)
+        inside = [self._poly_index[j]
+                  for j in self._tree.query(fp, predicate="within").tolist()]
+        return self.describe(self.hit_items(pose, t_s), pose, self.agent_circles(t_s), t_s,
+                             inside)
+
+    def describe(self, items: NDArray[np.int64], pose: ArrayLike,
+                 agents: NDArray[np.float64], t_s: float,
+                 inside: list[int] | None = None) -> tuple[Contact, ...]:
+        """One Contact per obstacle or agent behind kernel ``items`` (and per obstacle index
+        in ``inside``), placed at the footprint at ``pose`` with agents at ``agents``: the
+        overlap's centroid, else the footprint's point nearest to the obstacle."""
         g = self._geom
         owners: dict[tuple[str, int], None] = {}
-        for j in self._tree.query(fp, predicate="within").tolist():
-            owners[("obstacle", self._poly_index[j])] = None
-        if items.size == 0 and not owners:
-            return ()
+        for idx in inside or ():
+            owners[("obstacle", idx)] = None
         for k in items.tolist():
             if k >= g.item_count:
                 owners[("agent", k - g.item_count)] = None
             else:
                 owners[("obstacle", g.owner(k))] = None
+        if not owners:
+            return ()
+        fp = self.footprint.polygon_at(pose)
         out = []
         for what, idx in owners:
             if what == "agent":
-                agent = self.world.agents[idx]
-                centre = Point(agent.position(t_s))
-                name, kind = agent.name, "agent"
+                centre = Point(float(agents[idx, 0]), float(agents[idx, 1]))
+                name, kind = self.world.agents[idx].name, "agent"
                 pt = nearest_points(fp, centre)[0]
             else:
                 ob = self.world.obstacles[idx]

@@ -27,6 +27,8 @@ class SimOptions:
     brake_decel_mps2: float | None = opt(None, gt=0.0, le=20.0,
                                          doc="timeout braking; None: profile max_accel_mps2")
     contact_bisections: int = opt(10, ge=0, le=30, doc="refine the stop before a contact")
+    agent_sweep_tol_m: float = opt(1e-3, gt=0.0, le=0.05,
+                                   doc="swept test: agents may touch from this gap on")
     grid_cell_m: float = opt(2.0, gt=0.1, le=50.0)
     agents_yield: bool = opt(True, doc="pedestrians wait instead of walking into the robot")
     agent_yield_margin_m: float = opt(0.3, ge=0.0, le=5.0)

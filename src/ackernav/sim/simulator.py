@@ -5,9 +5,13 @@
 taken and stamped at their exact times (the pose interpolated along the step's arc);
 odometry is in ``odom`` (zero at reset; the true start is ``odom_origin``). A command holds
 until the next one; after ``command_timeout_s`` of sim time without one the robot brakes to
-a stop. On contact the robot stops at the last
-collision-free state (found by bisection within the physics step) and the contact is
-reported. Everything random comes from the reset seed.
+a stop. Contacts come from the footprint swept along each physics step's arc, exactly
+(``CollisionChecker.sweep_items``; agents walk straight over the step and are tested
+conservatively, by at most ``agent_sweep_tol_m``), so nothing thin is passed through between
+steps. On contact the robot stops at the last collision-free fraction of the step (bisection
+of the swept test) and the contact is reported, placed where it first happened; the robot
+then stands for the rest of the step while agents walk on. Everything random comes from the
+reset seed.
 """
 
 from __future__ import annotations
@@ -16,6 +20,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import NDArray
 
 from ackernav.geometry.se2 import Pose2D
 from ackernav.robot.interface import LaserScan, Observation, SteerCommand, Twist
@@ -75,7 +80,8 @@ class Simulator:
         self.noise: NoiseProfile = noise_profile(self.options.noise)
         cell = self.options.grid_cell_m
         self.laser_sim = LaserSimulator(world, profile.laser_mount, self._laser, cell)
-        self.collision = CollisionChecker(world, profile.footprint, cell)
+        self.collision = CollisionChecker(world, profile.footprint, cell,
+                                          self.options.agent_sweep_tol_m)
         self._decel = self.options.brake_decel_mps2 or profile.actuators.max_accel_mps2
         self._k = -1  # not reset yet
         self._stop = ClampedCommand(0.0, 0.0, 0.0, False, False)
@@ -157,6 +163,7 @@ class Simulator:
         self._agent_wait = np.zeros(len(self._world.agents))
         self.collision.set_agent_wait(self._agent_wait)
         self.laser_sim.agent_wait_s = self._agent_wait
+        self._agent_xy = self.collision.agent_circles(0.0)
         scan = self._take_scan((self._x, self._y, self._yaw), 0.0)
         return self._observe((scan,)), self._info((), False)
 
@@ -190,24 +197,29 @@ class Simulator:
         v_target = 0.0 if timed_out else self._cmd.v
         self._steer, self._v = actuate(self._steer, self._v, self._cmd.steer_rad, v_target, dt,
                                        p.actuators, self._decel)
-        t_next = (self._k + 1) * dt
+        t0, t_next = self._k * dt, (self._k + 1) * dt
         if self._world.agents and o.agents_yield:
             self._agents_yield(t_next, dt)
         ground = self._v * (1.0 - o.wheel_slip_ratio)
         dyaw = ground * math.tan(self._steer) / p.wheelbase_m * (1.0 - o.understeer_ratio)
-        x, y, yaw = arc(self._x, self._y, self._yaw, ground * dt, dyaw * dt)
+        ds, turn = ground * dt, dyaw * dt
+        start = (self._x, self._y, self._yaw)
+        a0, a1 = self._agent_xy, self.collision.agent_circles(t_next)
         frac = 1.0
-        if self.collision.collides((x, y, yaw), t_next):
-            if not self.collision.hit_names((x, y, yaw), t_next) <= contacts.keys():
-                for c in self.collision.contacts((x, y, yaw), t_next):
-                    contacts.setdefault(c.obstacle, c)
-            frac = self._free_fraction(ground * dt, dyaw * dt, t_next)
-            x, y, yaw = arc(self._x, self._y, self._yaw, frac * ground * dt, frac * dyaw * dt)
+        if self.collision.sweep_collides(start, ds, turn, a0, a1):
+            frac, hit = self._free_fraction(ds, turn, a0, a1)
+            self._record(contacts, arc(*start, hit * ds, hit * turn), hit * ds, hit * turn,
+                         a0, a0 + hit * (a1 - a0), t0 + hit * dt)
+            if a0.size:  # the robot stands at frac for the rest of the step; agents walk on
+                stop = arc(*start, frac * ds, frac * turn)
+                self._record(contacts, stop, 0.0, 0.0, a0 + frac * (a1 - a0), a1, t_next,
+                             start=stop)
+        x, y, yaw = arc(*start, frac * ds, frac * turn)
+        self._agent_xy = a1
         self._odom.update(self._v, self._steer, frac * dt)
-        t0 = self._k * dt
         while self._next_scan_s <= t_next + 1e-9:  # scans at their exact times in this step
             f = min(max((self._next_scan_s - t0) / dt, 0.0), frac)
-            pose = arc(self._x, self._y, self._yaw, f * ground * dt, f * dyaw * dt)
+            pose = arc(*start, f * ds, f * turn)
             scans.append(self._take_scan(pose, self._next_scan_s))
             self._next_scan_s += self._laser.scan_period_s
         if frac < 1.0:
@@ -234,19 +246,35 @@ class Simulator:
         if changed:
             self.collision.set_agent_wait(self._agent_wait)
 
-    def _free_fraction(self, ds: float, dyaw: float, t_s: float) -> float:
-        """Largest tested fraction of this step's motion that stays collision-free."""
-        if self.collision.collides((self._x, self._y, self._yaw), t_s):
-            return 0.0
+    def _free_fraction(self, ds: float, dyaw: float, a0: NDArray[np.float64],
+                       a1: NDArray[np.float64]) -> tuple[float, float]:
+        """Bisect the step's swept test: the largest tested fraction whose motion (robot on
+        the arc, agents from ``a0`` towards ``a1``) is collision-free, and the smallest that
+        is not."""
+        start = (self._x, self._y, self._yaw)
+        if self.collision.sweep_collides(start, 0.0, 0.0, a0, a0):
+            return 0.0, 0.0
         lo, hi = 0.0, 1.0
         for _ in range(self.options.contact_bisections):
             mid = 0.5 * (lo + hi)
-            if self.collision.collides(arc(self._x, self._y, self._yaw, mid * ds, mid * dyaw),
-                                       t_s):
+            if self.collision.sweep_collides(start, mid * ds, mid * dyaw, a0,
+                                             a0 + mid * (a1 - a0)):
                 hi = mid
             else:
                 lo = mid
-        return lo
+        return lo, hi
+
+    def _record(self, contacts: dict[str, Contact], at: tuple[float, float, float], ds: float,
+                dyaw: float, a0: NDArray[np.float64], a1: NDArray[np.float64], t_s: float,
+                start: tuple[float, float, float] | None = None) -> None:
+        """Add the contacts of the motion from ``start`` (default: the current pose) as
+        Contacts placed at pose ``at``, agents at ``a1``, time ``t_s``; names already in
+        ``contacts`` keep their first record."""
+        origin = start if start is not None else (self._x, self._y, self._yaw)
+        items = self.collision.sweep_items(origin, ds, dyaw, a0, a1)
+        if items.size and not self.collision.item_names(items) <= contacts.keys():
+            for c in self.collision.describe(items, at, a1, t_s):
+                contacts.setdefault(c.obstacle, c)
 
     def _take_scan(self, pose: tuple[float, float, float], t_s: float) -> LaserScan:
         return self.laser_sim.scan(pose, t_s, self._laser_rng, self.noise)
