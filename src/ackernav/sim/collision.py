@@ -41,6 +41,7 @@ from ackernav.world.model import World
 __all__ = ["CollisionChecker", "Contact", "robot_side"]
 
 RobotSide = Literal["front", "back", "left", "right"]
+PoseLike = tuple[float, float, float] | NDArray[np.float64]  # base_link x, y, yaw
 
 
 @dataclass(frozen=True)
@@ -127,7 +128,7 @@ class CollisionChecker:
                 out.add(self.world.obstacles[g.owner(k)].name)
         return out
 
-    def sweep_items(self, pose: ArrayLike, ds_m: float, dyaw_rad: float,
+    def sweep_items(self, pose: PoseLike, ds_m: float, dyaw_rad: float,
                     agents0: NDArray[np.float64] | None = None,
                     agents1: NDArray[np.float64] | None = None) -> NDArray[np.int64]:
         """Kernel item numbers the footprint touches while base_link moves from ``pose``
@@ -136,27 +137,28 @@ class CollisionChecker:
         meanwhile (default: none)."""
         return self._hits[:self._sweep(pose, ds_m, dyaw_rad, agents0, agents1)].copy()
 
-    def sweep_collides(self, pose: ArrayLike, ds_m: float, dyaw_rad: float,
+    def sweep_collides(self, pose: PoseLike, ds_m: float, dyaw_rad: float,
                        agents0: NDArray[np.float64] | None = None,
                        agents1: NDArray[np.float64] | None = None) -> bool:
         """True if anything touches the footprint during the motion of ``sweep_items``."""
         return self._sweep(pose, ds_m, dyaw_rad, agents0, agents1) > 0
 
-    def _sweep(self, pose: ArrayLike, ds_m: float, dyaw_rad: float,
+    def _sweep(self, pose: PoseLike, ds_m: float, dyaw_rad: float,
                agents0: NDArray[np.float64] | None,
                agents1: NDArray[np.float64] | None) -> int:
         a0 = self._no_agents if agents0 is None else agents0
         a1 = a0 if agents1 is None else agents1
-        if a0.shape != a1.shape or a0.shape not in self._agent_shapes:
-            raise SimError(f"agents0 and agents1 must both be ({len(self.world.agents)}, 3) "
-                           f"rows x, y, radius; got {a0.shape} and {a1.shape}")
+        if a0 is not self._no_agents or a1 is not self._no_agents:  # checks off the hot path
+            a0 = np.ascontiguousarray(a0, dtype=float)
+            a1 = np.ascontiguousarray(a1, dtype=float)
+            if a0.shape != a1.shape or a0.shape not in self._agent_shapes:
+                raise SimError(f"agents0 and agents1 must both be ({len(self.world.agents)}, "
+                               f"3) rows x, y, radius; got {a0.shape} and {a1.shape}")
         g, at, motion = self._geom, self._at, self._motion  # buffers: runs every physics step
-        at[:] = pose
+        at[0], at[1], at[2] = pose
         motion[0], motion[1] = ds_m, dyaw_rad
-        return int(sweep_hits(at, motion, self._fp, g.segments, g.circles,
-                              np.ascontiguousarray(a0, dtype=float),
-                              np.ascontiguousarray(a1, dtype=float), g.cell_start,
-                              g.cell_items, g.grid, self._hits))
+        return int(sweep_hits(at, motion, self._fp, g.segments, g.circles, a0, a1,
+                              g.cell_start, g.cell_items, g.grid, self._hits))
 
     def collides(self, pose: ArrayLike, t_s: float = 0.0) -> bool:
         """True if anything touches the footprint at ``pose`` at time ``t_s`` (the fast
