@@ -15,7 +15,7 @@ from ackernav.geometry.footprint import Footprint
 from ackernav.geometry.se2 import Pose2D
 from ackernav.robot import load_profile
 from ackernav.robot.interface import SteerCommand, Twist
-from ackernav.sim import CollisionChecker, SimInfo, SimOptions, Simulator
+from ackernav.sim import CollisionChecker, Contact, SimInfo, SimOptions, Simulator
 from ackernav.sim.vehicle import arc
 from ackernav.world.model import Agent, Obstacle, World
 from tests.sim.conftest import make_lot
@@ -67,7 +67,7 @@ def test_thin_obstacle_at_a_turning_corner(name: str) -> None:
     assert not checker.sweep_collides(START, -DS, -DYAW)  # backing away misses
 
 
-def drive(world: World, steps: int) -> tuple[list[np.ndarray], list[tuple[int, object]]]:
+def drive(world: World, steps: int) -> tuple[list[np.ndarray], list[tuple[int, Contact]]]:
     """Full speed, full left steering, one physics step per call: poses and contacts."""
     sim = Simulator(world, PROFILE, SimOptions(noise="none"))
     sim.reset(0)
@@ -146,7 +146,7 @@ def test_agent_walking_into_the_stopped_robot_within_the_step() -> None:
     assert c.obstacle == "wall" and (k + 1) * DT - c.time_s > 0.004
     t_cross = 0.5 * (c.time_s + (k + 1) * DT)
     corner = corner_at(tuple(stop), (-FP.rear_m, FP.width_m / 2.0))
-    d = np.array([1.0, 1.0]) / math.sqrt(2.0)  # from the robot's left side out behind it
+    d = np.array([1.0, 1.0]) / math.sqrt(2.0)  # in behind the robot, out past its left side
     cut = corner + np.array([0.002, -0.002])
     speed, lead = 4.0, 0.1
     ball = Agent("ball", (tuple(cut - lead * d), tuple(cut + 5.0 * d)), speed, 0.001,
