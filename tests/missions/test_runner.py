@@ -128,7 +128,7 @@ def test_the_robot_is_stopped_when_the_mission_raises() -> None:
 
 def test_a_silent_laser_is_an_error_unless_the_mission_needs_none() -> None:
     robot = FakeRobot(scans=False)
-    with pytest.raises(NoScansError, match="no laser scan for 0.5 s"):
+    with pytest.raises(NoScansError, match=r"no laser scan for 0\.5 s"):
         run_mission(robot, CountMission(stop_at=100), RunOptions(dt_s=0.1, scan_timeout_s=0.5))
     assert robot.stops == 1 and len(robot.sent) == 7    # first observation + 6 ticks
     r = run_mission(FakeRobot(scans=False), CountMission(stop_at=20),

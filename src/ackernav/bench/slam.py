@@ -88,8 +88,8 @@ def _log(name: str, path: Path, args: argparse.Namespace) -> dict[str, Any]:
 
 
 def _drive(spec: str, args: argparse.Namespace) -> dict[str, Any]:
-    from ackernav.maps.raster import rasterize_world
     from ackernav.evaluation.mapping import map_agreement, run_mapping
+    from ackernav.maps.raster import rasterize_world
     from ackernav.missions.mapping import MappingOptions
     from ackernav.world import load_world
 

@@ -69,7 +69,7 @@ _NUMBERS = re.compile(r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?(,[-+]?(\d+\.?\d*|\.\d
 def _accept_negative_numbers(parser: argparse.ArgumentParser) -> None:
     """Let every (sub)parser read negative numbers and number lists as values (argparse
     alone takes ``-2,3,0`` for an unknown option)."""
-    parser._negative_number_matcher = _NUMBERS  # type: ignore[attr-defined]
+    parser._negative_number_matcher = _NUMBERS
     for action in parser._actions:
         if isinstance(action, argparse._SubParsersAction):
             for sub in action.choices.values():

@@ -90,8 +90,8 @@ def _route_drive(world: Any, args: argparse.Namespace) -> Any:
 
 def _teleop_drive(world: Any, args: argparse.Namespace) -> tuple[Any, dict[str, Any]]:
     """Drive by keys until q, Ctrl-C or the script's end; returns (result, summary extras)."""
-    from ackernav.geometry.se2 import parse_pose
     from ackernav.evaluation.mapping import TeleopMapping
+    from ackernav.geometry.se2 import parse_pose
     from ackernav.missions.mapping import MappingOptions
     from ackernav.sim.teleop import TeleopState, key_script
 
@@ -161,9 +161,9 @@ def _terminal_loop(session: Any, state: Any, period: float) -> None:
 def _write(world: Any, args: argparse.Namespace, result: Any, label: str,
            extra: dict[str, Any]) -> None:
     """Save the map (atomically), the picture, and print the summary."""
+    from ackernav.evaluation.mapping import map_agreement
     from ackernav.maps.mapfile import save_map
     from ackernav.maps.raster import rasterize_world
-    from ackernav.evaluation.mapping import map_agreement
 
     image = save_map(result.grid, args.output)
     agreement = map_agreement(result.grid, rasterize_world(world, 0.05), result.start)

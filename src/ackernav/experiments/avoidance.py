@@ -35,9 +35,11 @@ CONTROLLERS: dict[str, dict[str, Any]] = {
     "rpp": {"controller": "rpp"},
     "mppi": {"controller": "mppi"},
     # The thesis's stack is stock Nav2: the controller sees every AMCL correction.
+    # Nav2's goal checker stops within 0.25 m of the estimate (ours within 0.10 m).
     "rpp_thesis": {"controller": "rpp", "preset": "thesis", "inflation_radius_m": 0.5,
                    "inf_is_valid": False, "pose_smoother": {"enabled": False},
-                   "scan_refiner": {"enabled": False}},
+                   "scan_refiner": {"enabled": False},
+                   "navigator": {"xy_goal_tolerance": 0.25}},
 }
 
 #: Default trials per route and controller: 4 x 3 x 2 = 24 trials, about 10-15 minutes on
@@ -106,10 +108,12 @@ def navigation_trial(spec: dict[str, Any]) -> dict[str, Any]:
 
     world = load_world(spec["scene"])
     profile = load_profile(spec.get("profile", "hunter2"))
-    options = from_mapping(StackOptions, dict(spec["stack"]), source=str(spec["trial_id"]))
+    stack = dict(spec["stack"])
+    perturb = bool(stack.pop("perturb_start", True))
+    options = from_mapping(StackOptions, stack, source=str(spec["trial_id"]))
     goal = spec.get("goal")
     req = NavigationRequest(world, profile, options, seed=int(spec["seed"]),
-                            route=spec.get("route"),
+                            route=spec.get("route"), perturb_start=perturb,
                             goal=None if goal is None else Pose2D(*map(float, goal)))
     if spec.get("max_time_s") is not None:
         req = dataclasses.replace(req, max_time_s=float(spec["max_time_s"]))

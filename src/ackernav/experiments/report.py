@@ -54,7 +54,12 @@ def aggregate(records: list[Mapping[str, Any]]) -> dict[str, Any]:
         "recovery_rate": (sum(1 for r in ok if (r.get("recovery_count") or 0) > 0) / n
                           if n else None),
         "recovery_count": sum(int(r.get("recovery_count") or 0) for r in ok),
+        # Against the path, of the pose the controller follows (its estimate) and of the truth.
         "cross_track_rms_m": _mean(r.get("cross_track_rms_m") for r in ok),
+        "cross_track_rms_true_m": _mean(r.get("cross_track_rms_true_m") for r in ok),
+        "true_final_error_m": _mean(r.get("true_final_error_m") for r in ok),
+        "max_true_final_error_m": _max(r.get("true_final_error_m") for r in ok),
+        "min_agent_distance_m": _min(r.get("min_agent_distance_m") for r in ok),
         "steer_reversals_per_10m": _mean(r.get("steer_reversals_per_10m") for r in ok),
         "mean_time_to_goal_s": _mean(r.get("time_to_goal_s") for r in reached),
         "mean_path_length_m": _mean(r.get("path_length_m") for r in ok),
@@ -77,14 +82,15 @@ def _f(value: Any, fmt: str) -> str:
 
 def format_block(name: str, b: Mapping[str, Any]) -> str:
     """One table line: classes, collisions and the quality metrics of a block."""
-    return (f"  {name:<11} {b['reached_clean']:>5} {b['reached_after_recovery']:>9} "
+    return (f"  {name:<11} {b['reached_clean']:>5} {b['reached_after_stop']:>5} "
+            f"{b['reached_after_recovery']:>9} "
             f"{b['failed']:>6} /{b['trials']:<3} {b['collision_count']:>4} "
             f"{_f(b['mean_time_to_goal_s'], '7.1f')} {_f(b['mean_path_length_m'], '7.1f')} "
-            f"{_f(b['cross_track_rms_m'], '7.3f')} {_f(b['steer_reversals_per_10m'], '7.2f')} "
-            f"{_f(b['min_clearance_m'], '7.2f')}")
+            f"{_f(b['cross_track_rms_true_m'], '7.3f')} "
+            f"{_f(b['steer_reversals_per_10m'], '7.2f')} {_f(b['min_clearance_m'], '7.2f')}")
 
 
-_HEADER = ("  controller  clean recovered failed /n   coll  time_s  path_m  xte_m "
+_HEADER = ("  controller  clean  stop recovered failed /n   coll  time_s  path_m xte_true"
            " rev/10m clear_m")
 
 
@@ -101,15 +107,16 @@ def format_avoidance(summary: Mapping[str, Any]) -> str:
                 lines.append(format_block(name, b))
         t = thesis.get(route)
         if t is not None:
-            lines.append(f"  {'thesis':<11} {t['reached_clean']:>5} "
+            lines.append(f"  {'thesis':<11} {t['reached_clean']:>5} {'':>5} "
                          f"{t['reached_after_recovery']:>9} {t['failed']:>6} /{t['trials']:<3}"
-                         "    (Nav2 SmacHybrid + RPP, inflation 0.5 m)")
+                         "    (Nav2 SmacHybrid + RPP, inflation 0.5 m; stop or recovery)")
     lines.append("all routes")
     lines.append(_HEADER)
     for name, b in summary["controllers"].items():
         lines.append(format_block(name, b))
     tt = summary["thesis"]["tables_total"]
-    lines.append(f"  {'thesis':<11} {tt['reached_clean']:>5} {tt['reached_after_recovery']:>9} "
+    lines.append(f"  {'thesis':<11} {tt['reached_clean']:>5} {'':>5} "
+                 f"{tt['reached_after_recovery']:>9} "
                  f"{tt['failed']:>6} /{tt['trials']:<3}    (text: "
                  f"{summary['thesis']['text_total']['reached']}/40 reached)")
     return "\n".join(lines)

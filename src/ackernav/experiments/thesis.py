@@ -23,7 +23,9 @@ __all__ = [
     "parking_counts",
 ]
 
-AVOIDANCE_CLASSES = ("reached_clean", "reached_after_recovery", "failed")
+#: Navigation classes (docs/outcomes.md). The thesis's tables do not tell a stop from a
+#: recovery: its "after a stop or recovery" runs are counted as ``reached_after_recovery``.
+AVOIDANCE_CLASSES = ("reached_clean", "reached_after_stop", "reached_after_recovery", "failed")
 
 #: route -> built-in scene (thesis section 4.7: scene 1, 1, 2, 3).
 AVOIDANCE_ROUTES: dict[str, str] = {

@@ -100,6 +100,9 @@ class RosSink:
     def slots(self, *args: Any) -> None:
         """Not published."""
 
+    def event(self, *args: Any) -> None:
+        """Not published (the node reports on its status topic)."""
+
 
 def parse_park_request(text: str, world: Any, default_side: str
                        ) -> tuple[str, SlotSpec | None]:
