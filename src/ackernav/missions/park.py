@@ -145,7 +145,7 @@ def make_manoeuvre(method: ParkingMethod, prof: RobotProfile, detector: SlotDete
     """The manoeuvre of ``method``: the planned one re-estimates its slot from
     ``detector``; the thesis's script runs open loop."""
     if method.manoeuvre == "scripted":
-        return ScriptedManoeuvre()
+        return ScriptedManoeuvre(profile=prof)
 
     def estimator(slot: DetectedSlot) -> DetectedSlot | None:
         cands = [s for s in detector.estimate(min_length_m=options.estimate_min_length_m)
