@@ -78,35 +78,38 @@ def avoidance_thesis() -> dict[str, Any]:
 PARKING_CLASSES = ("not_detected", "contact", "partly_outside", "very_close",
                    "slightly_deviated", "correct")
 
-_ND, _CS, _CF, _CB = "not_detected", "contact_side", "contact_front", "contact_back"
+# The thesis's walls: "pared lateral" runs along the robot's side as it parks, the slot's deep
+# side (our kerb, ``back``); "pared trasera del puesto" is hit "en el momento del retroceso"
+# when a detected slot is too short, the slot's rear end (our ``side``).
+_ND, _LAT, _CF, _TRAS = "not_detected", "contact_back", "contact_front", "contact_side"
 _PO, _VC, _SD, _OK = "partly_outside", "very_close", "slightly_deviated", "correct"
 
 #: Virtual car park (tables 5-10): experiment -> (scene, side, classes of runs 1-10).
 PARKING_VIRTUAL: dict[str, dict[str, Any]] = {
     "empty_left": {"scene": "public_parking", "side": "left",
-                   "runs": (_CS, _CS, _CF, _SD, _OK, _PO, _OK, _OK, _PO, _PO)},
+                   "runs": (_LAT, _LAT, _CF, _SD, _OK, _PO, _OK, _OK, _PO, _PO)},
     "empty_right": {"scene": "public_parking", "side": "right",
-                    "runs": (_PO, _PO, _SD, _ND, _CB, _CB, _OK, _CS, _OK, _OK)},
+                    "runs": (_PO, _PO, _SD, _ND, _TRAS, _TRAS, _OK, _LAT, _OK, _OK)},
     "first_occupied_left": {"scene": "public_parking_first_occupied", "side": "left",
-                            "runs": (_CS, _PO, _CS, _OK, _PO, _SD, _OK, _PO, _OK, _SD)},
+                            "runs": (_LAT, _PO, _LAT, _OK, _PO, _SD, _OK, _PO, _OK, _SD)},
     "first_occupied_right": {"scene": "public_parking_first_occupied", "side": "right",
-                             "runs": (_CS, _CS, _CS, _OK, _PO, _CS, _PO, _SD, _OK, _SD)},
+                             "runs": (_LAT, _LAT, _LAT, _OK, _PO, _LAT, _PO, _SD, _OK, _SD)},
     "random1": {"scene": "public_parking_random1", "side": "left",
-                "runs": (_OK, _SD, _SD, _CS, _CS, _OK, _OK, _CS, _CS, _SD)},
+                "runs": (_OK, _SD, _SD, _LAT, _LAT, _OK, _OK, _LAT, _LAT, _SD)},
     "random2": {"scene": "public_parking_random2", "side": "right",
-                "runs": (_PO, _PO, _SD, _CS, _SD, _OK, _PO, _SD, _PO, _SD)},
+                "runs": (_PO, _PO, _SD, _LAT, _SD, _OK, _PO, _SD, _PO, _SD)},
 }
 
 #: Real ETSI corridor (tables 12-15): experiment -> (scene, side, classes of its runs).
 PARKING_REAL: dict[str, dict[str, Any]] = {
     "right": {"scene": "etsi_corridor", "side": "right",
-              "runs": (_CS, _OK, _OK, _OK, _ND, _CS, _SD, _SD, _ND, _PO, _VC, _OK, _OK)},
+              "runs": (_LAT, _OK, _OK, _OK, _ND, _LAT, _SD, _SD, _ND, _PO, _VC, _OK, _OK)},
     "right_object": {"scene": "etsi_corridor_object", "side": "right",
                      "runs": (_PO, _ND, _SD, _SD, _OK, _OK, _SD, _SD, _OK, _SD)},
     "left": {"scene": "etsi_corridor", "side": "left",
-             "runs": (_SD, _ND, _CS, _SD, _SD, _OK, _SD, _OK, _VC, _SD)},
+             "runs": (_SD, _ND, _LAT, _SD, _SD, _OK, _SD, _OK, _VC, _SD)},
     "left_object": {"scene": "etsi_corridor_object", "side": "left",
-                    "runs": (_CS, _SD, _CS, _OK, _OK, _PO)},
+                    "runs": (_LAT, _SD, _LAT, _OK, _OK, _PO)},
 }
 
 
@@ -120,9 +123,9 @@ def parking_counts(experiments: dict[str, dict[str, Any]] | None = None,
     runs = [c for n, e in table.items() if names is None or n in names for c in e["runs"]]
     counts = Counter("contact" if c.startswith("contact") else c for c in runs)
     out: dict[str, Any] = {k: counts.get(k, 0) for k in PARKING_CLASSES}
-    out["contact_side"] = Counter(runs).get(_CS, 0)
+    out["contact_side"] = Counter(runs).get(_TRAS, 0)
     out["contact_front"] = Counter(runs).get(_CF, 0)
-    out["contact_back"] = Counter(runs).get(_CB, 0)
+    out["contact_back"] = Counter(runs).get(_LAT, 0)
     out["trials"] = len(runs)
     completed = sum(out[k] for k in PARKING_CLASSES[2:])
     out["completed"] = completed
