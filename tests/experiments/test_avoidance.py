@@ -3,6 +3,9 @@ summary keys, one record per trial, resume; spec naming and bad input."""
 
 from __future__ import annotations
 
+from pathlib import Path
+from typing import Any
+
 import pytest
 
 from ackernav.errors import ConfigError
@@ -90,3 +93,59 @@ def test_lab_command_json_has_the_top_level_figures(tmp_path, capsys) -> None:
     assert s["collision_count"] == 0 and s["reached_rate"] == 0.0  # 4 s is too short
     assert s["controllers"]["rpp"]["mean_path_length_m"] > 0.5
     assert len(read_jsonl(tmp_path / "results.jsonl")) == 1
+
+
+def _fake_navigation(spec: dict[str, Any]) -> dict[str, Any]:
+    """A stand-in trial: reached unless the seed is odd; its path length is the seed."""
+    return {"outcome": "reached_clean" if spec["seed"] % 2 == 0 else "failed",
+            "reached": spec["seed"] % 2 == 0, "collision_count": 0,
+            "path_length_m": float(spec["seed"]), "seed": spec["seed"],
+            "config": spec["config"]}
+
+
+def test_seeds_name_the_trials_and_a_rerun_reuses_them(tmp_path: Path,
+                                                        monkeypatch: pytest.MonkeyPatch) -> None:
+    import ackernav.experiments.avoidance as av
+
+    specs = trial_specs({"aisle": "public_parking"}, ("rpp",), [100, 101], "amcl", "default")
+    assert [s["seed"] for s in specs] == [100, 101]
+    assert [s["trial_id"] for s in specs] == ["aisle:rpp:amcl:default:100",
+                                              "aisle:rpp:amcl:default:101"]
+    calls: list[int] = []
+
+    def counted(spec: dict[str, Any]) -> dict[str, Any]:
+        calls.append(spec["seed"])
+        return _fake_navigation(spec)
+
+    monkeypatch.setattr(av, "navigation_trial", counted)
+    kw: dict[str, Any] = {"controller": "rpp", "workers": 1, "progress": False,
+                          "route_scenes": {"aisle": "public_parking"}}
+    s = run_avoidance(tmp_path, seeds="100:102", **kw)
+    assert s["seeds"] == [100, 101] and s["inputs"]["seeds"] == [100, 101]
+    assert s["trials"] == 2 and sorted(calls) == [100, 100, 101, 101]  # rpp and rpp_thesis
+    assert s["controllers"]["rpp"]["reached_rate"] == 0.5
+    assert s["controllers"]["rpp"]["mean_path_length_m"] == 100.5
+    calls.clear()
+    s = run_avoidance(tmp_path, seeds="101:103", **kw)
+    assert sorted(calls) == [102, 102]  # seed 101 is reused from results.jsonl
+    assert s["seeds"] == [101, 102] and s["controllers"]["rpp"]["mean_path_length_m"] == 101.5
+    lines = read_jsonl(tmp_path / "results.jsonl")
+    assert sorted(r["seed"] for r in lines) == [100, 100, 101, 101, 102, 102]
+    calls.clear()
+    s = run_avoidance(tmp_path, trials=1, **kw)
+    assert s["seeds"] == [0] and calls == [0, 0]
+    with pytest.raises(ConfigError, match="--trials and --seeds"):
+        run_avoidance(tmp_path, trials=2, seeds="0:2", **kw)
+
+
+def test_lab_runs_the_given_seeds(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    from ackernav.experiments import lab
+
+    monkeypatch.setattr(lab, "navigation_trial", _fake_navigation)
+    s = lab.run_lab(tmp_path, seeds="6:9", workers=1, progress=False)
+    assert s["seeds"] == [6, 7, 8] and s["inputs"]["seeds"] == [6, 7, 8]
+    assert s["trials"] == 3 and s["reached_rate"] == pytest.approx(2 / 3)
+    lines = read_jsonl(tmp_path / "results.jsonl")
+    assert [r["trial_id"] for r in lines] == [f"lab:rpp:amcl:default:{k}" for k in (6, 7, 8)]
+    assert [r["seed"] for r in lines] == [6, 7, 8]
+    assert lab.run_lab(tmp_path, workers=1, progress=False)["seeds"] == list(range(10))

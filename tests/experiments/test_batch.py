@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import pytest
 
 from ackernav.errors import ConfigError
@@ -69,3 +71,11 @@ def test_seeded_sim_trials_are_reproducible(tmp_path) -> None:
     b = run_batch(sim_trial, specs, tmp_path / "b", workers=1, progress=False)
     assert a == b
     assert len({r["x_m"] for r in a}) == 4
+
+
+def test_every_record_names_its_seed_a_failed_trial_too(tmp_path: Path) -> None:
+    specs = [{"trial_id": "a", "x": 2, "seed": 11}, {"trial_id": "b", "fail": True, "seed": 12}]
+    out = run_batch(square, specs, tmp_path, workers=1, progress=False)
+    assert [r["seed"] for r in out] == ["a", 12]  # a trial's own seed wins over the spec's
+    lines = read_jsonl(tmp_path / "results.jsonl")
+    assert [r["seed"] for r in lines] == ["a", 12] and "error" in lines[1]

@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import Any
 
 import pytest
@@ -159,3 +160,27 @@ def test_tiny_real_run_keys_records_and_resume(tmp_path, monkeypatch: pytest.Mon
                                     progress=False, experiments=["empty_right"])
     assert again["methods"] == s["methods"]
     assert len(read_jsonl(tmp_path / "results.jsonl")) == 1
+
+
+def test_seeds_of_experiments_and_sweep(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    def fake(spec: dict[str, Any]) -> dict[str, Any]:
+        return _rec("correct" if spec["seed"] != 41 else "contact", seed=spec["seed"])
+
+    monkeypatch.setattr(pk, "parking_trial", fake)
+    specs = trial_specs(EXPERIMENTS, ("planned",), [40, 41], "amcl", "default")
+    assert {s["seed"] for s in specs} == {40, 41} and len(specs) == 20
+    s = run_parking_experiments(tmp_path / "e", seeds="40:42", method="planned", workers=1,
+                                progress=False, experiments=["empty_left"])
+    assert s["seeds"] == [40, 41] and s["inputs"]["seeds"] == [40, 41] and s["trials"] == 2
+    assert s["methods"]["planned"]["correct_rate"] == 0.5
+    assert s["methods"]["planned"]["contact_count"] == 1
+    recs = read_jsonl(tmp_path / "e" / "results.jsonl")
+    assert [r["trial_id"] for r in recs] == ["empty_left:planned:amcl:default:40",
+                                             "empty_left:planned:amcl:default:41"]
+    sw = run_parking_sweep(tmp_path / "s", seeds="7:9", workers=1, progress=False,
+                           lengths=(2.125, 1.5))
+    assert sw["seeds"] == [7, 8] and sw["trials"] == 2
+    assert [r["trials"] for r in sw["lengths"]] == [2, 2]
+    assert sorted(r["seed"] for r in read_jsonl(tmp_path / "s" / "results.jsonl")) == [7, 7, 8, 8]
+    with pytest.raises(ConfigError, match="--trials and --seeds"):
+        run_parking_sweep(tmp_path / "s", trials=1, seeds="7:9")

@@ -7,13 +7,13 @@ import argparse
 from typing import Any
 
 from ackernav.cli._common import Commands, emit
+from ackernav.cli.experiments_seeds import add_seed_arguments
 
 __all__ = ["register"]
 
 
-def _common(p: argparse.ArgumentParser, output: str, trials: int) -> None:
-    p.add_argument("--trials", type=int, default=trials,
-                   help=f"trials (seeds 0..N-1) per route and controller (default {trials})")
+def _common(p: argparse.ArgumentParser, output: str, trials: int, per: str) -> None:
+    add_seed_arguments(p, trials, per)
     p.add_argument("--pose-source", default="amcl",
                    help="ground_truth | odometry | amcl (default amcl)")
     p.add_argument("--noise", default="default", help="default | none | harsh")
@@ -27,17 +27,18 @@ def _common(p: argparse.ArgumentParser, output: str, trials: int) -> None:
 def register(commands: Commands) -> None:
     """Add ``experiments avoidance`` and ``experiments lab``."""
     from ackernav.experiments.avoidance import DEFAULT_TRIALS
+    from ackernav.experiments.lab import DEFAULT_TRIALS as LAB_TRIALS
 
     p = commands.command("avoidance", "obstacle avoidance on routes 1-4 (rpp, mppi and the "
                          "thesis's rpp_thesis) beside the thesis's table", group="experiments")
-    _common(p, "runs/avoidance", DEFAULT_TRIALS)
+    _common(p, "runs/avoidance", DEFAULT_TRIALS, "per route and controller")
     p.add_argument("--controller", default="both",
                    help="rpp | mppi | both (rpp_thesis always runs as the baseline)")
     p.add_argument("--routes", default="", help="comma-separated subset of route1..route4")
     p.set_defaults(func=_avoidance)
     q = commands.command("lab", "lab 2.3.6: room -> door -> corridor -> other room",
                          group="experiments")
-    _common(q, "runs/lab", 10)
+    _common(q, "runs/lab", LAB_TRIALS, "per controller")
     q.add_argument("--controller", default="rpp", help="rpp | mppi | both (default rpp)")
     q.add_argument("--baseline", action="store_true", help="also run rpp_thesis (apart)")
     q.set_defaults(func=_lab)
@@ -49,7 +50,8 @@ def _avoidance(args: argparse.Namespace) -> int:
     from ackernav.io import write_json
 
     routes = [r for r in args.routes.split(",") if r] or None
-    summary = run_avoidance(args.output, trials=args.trials, controller=args.controller,
+    summary = run_avoidance(args.output, trials=args.trials, seeds=args.seeds,
+                            controller=args.controller,
                             pose_source=args.pose_source, noise=args.noise,
                             workers=args.workers, routes=routes, max_time_s=args.max_time_s)
     write_json(f"{args.output}/summary.json", summary)
@@ -62,15 +64,17 @@ def _lab(args: argparse.Namespace) -> int:
     from ackernav.experiments.report import format_block
     from ackernav.io import write_json
 
-    summary: dict[str, Any] = run_lab(args.output, trials=args.trials,
+    summary: dict[str, Any] = run_lab(args.output, trials=args.trials, seeds=args.seeds,
                                       controller=args.controller, pose_source=args.pose_source,
                                       noise=args.noise, workers=args.workers,
                                       baseline=args.baseline, max_time_s=args.max_time_s)
     write_json(f"{args.output}/summary.json", summary)
+    from ackernav.experiments.seeds import seeds_text
+
     rate = summary["reached_rate"]
     lines = [f"lab_236 lab_route: reached {'-' if rate is None else f'{rate:.2f}'}, "
-             f"collisions {summary['collision_count']} ({summary['trials']} trials, pose "
-             f"source {summary['pose_source']})",
+             f"collisions {summary['collision_count']} ({summary['trials']} trials, "
+             f"{seeds_text(summary['seeds'])}, pose source {summary['pose_source']})",
              "  controller  clean recovered failed /n   coll  time_s  path_m  xte_m  rev/10m "
              "clear_m"]
     lines += [format_block(n, b) for n, b in summary["controllers"].items()]

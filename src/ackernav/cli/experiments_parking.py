@@ -8,6 +8,7 @@ from collections.abc import Mapping
 from typing import Any
 
 from ackernav.cli._common import Commands, emit
+from ackernav.cli.experiments_seeds import add_seed_arguments
 
 __all__ = ["format_parking", "format_sweep", "register"]
 
@@ -22,9 +23,7 @@ def register(commands: Commands) -> None:
     p = commands.command("parking", "the thesis's parking experiments (public_parking x 6, "
                          "ETSI corridor x 4) per method beside its tables; --sweep: slot "
                          "lengths 2.125 -> 1.30 m", group="experiments")
-    p.add_argument("--trials", type=int, default=DEFAULT_TRIALS,
-                   help=f"trials (seeds 0..N-1) per experiment and method, or per sweep "
-                        f"length (default {DEFAULT_TRIALS})")
+    add_seed_arguments(p, DEFAULT_TRIALS, "per experiment and method, or per sweep length")
     p.add_argument("--method", default="both", help="planned | scripted | both (default both; "
                    "the sweep is always planned)")
     p.add_argument("--pose-source", default=None,
@@ -55,7 +54,7 @@ def _parking(args: argparse.Namespace) -> int:
         raise ConfigError(f"--max-time-s: must be > 0, got {args.max_time_s}")
     if args.sweep:
         out = args.output or "runs/parking_sweep"
-        summary = run_parking_sweep(out, trials=args.trials,
+        summary = run_parking_sweep(out, trials=args.trials, seeds=args.seeds,
                                     pose_source=args.pose_source or "odometry",
                                     noise=args.noise, workers=args.workers,
                                     max_time_s=args.max_time_s)
@@ -63,7 +62,8 @@ def _parking(args: argparse.Namespace) -> int:
     else:
         out = args.output or "runs/parking"
         names = [e for e in args.experiments.split(",") if e] or None
-        summary = run_parking_experiments(out, trials=args.trials, method=args.method,
+        summary = run_parking_experiments(out, trials=args.trials, seeds=args.seeds,
+                                          method=args.method,
                                           pose_source=args.pose_source or "amcl",
                                           noise=args.noise, workers=args.workers,
                                           experiments=names, max_time_s=args.max_time_s)
@@ -97,7 +97,10 @@ _HEAD = ("  method      n  done  notdet contact partly vclose slidev correct  ti
 
 def format_parking(s: Mapping[str, Any]) -> str:
     """Each experiment's table per method beside the thesis's row, then the totals."""
-    lines = [f"parking experiments: {s['trials']} trials per experiment and method, pose "
+    from ackernav.experiments.seeds import seeds_text
+
+    lines = [f"parking experiments: {s['trials']} trials per experiment and method "
+             f"({seeds_text(s['seeds'])}), pose "
              f"source {s['pose_source']}, noise {s['noise']} (thesis: 10 runs each; done = "
              "completed, classes partly..correct)"]
     for name, e in s["experiments"].items():
@@ -127,7 +130,10 @@ def format_parking(s: Mapping[str, Any]) -> str:
 
 def format_sweep(s: Mapping[str, Any]) -> str:
     """Per slot length: correct rate, gear changes, classes; then the 95 % length."""
-    lines = [f"slot-length sweep (planned, known slot, {s['trials']} trials per length, pose "
+    from ackernav.experiments.seeds import seeds_text
+
+    lines = [f"slot-length sweep (planned, known slot, {s['trials']} trials per length "
+             f"({seeds_text(s['seeds'])}), pose "
              f"source {s['pose_source']}, noise {s['noise']})",
              "  length_m  n  correct  gears(mean/max)  time_s  classes / reasons"]
     for r in s["lengths"]:

@@ -3,8 +3,9 @@ controller (``rpp``, ``mppi`` and the thesis baseline ``rpp_thesis``), aggregate
 thesis's table. One record per trial goes to ``results.jsonl`` as it finishes (resumable).
 
 A trial is ``navigation_trial(spec)``: a pure function of (scene, route or goal, controller
-configuration, pose source, noise, seed). The seed is the trial index; the simulator
-perturbs the start (+-0.2 m, +-5 deg) and draws the per-trial noise from it.
+configuration, pose source, noise, seed). Seeds are 0..N-1 (``trials``) or given
+(``seeds``, ``--seeds A:B``); the simulator perturbs the start (+-0.2 m, +-5 deg) and draws
+the per-trial noise from the seed, which is part of each ``trial_id`` (resume by seed).
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ from typing import Any
 from ackernav.errors import ConfigError
 from ackernav.experiments.batch import run_batch
 from ackernav.experiments.report import aggregate
+from ackernav.experiments.seeds import resolve_seeds, seed_tuple
 from ackernav.experiments.thesis import AVOIDANCE_ROUTES, avoidance_thesis
 
 __all__ = [
@@ -69,18 +71,19 @@ def stack_mapping(controller: str, pose_source: str, noise: str) -> dict[str, An
     return {**CONTROLLERS[controller], "pose_source": pose_source, "noise": noise}
 
 
-def trial_specs(routes: Mapping[str, str], controllers: Sequence[str], trials: int,
-                pose_source: str, noise: str, perturb_start: bool = True,
+def trial_specs(routes: Mapping[str, str], controllers: Sequence[str],
+                seeds: int | Sequence[int], pose_source: str, noise: str,
+                perturb_start: bool = True,
                 max_time_s: float | None = None) -> list[dict[str, Any]]:
-    """One spec per (route, controller, seed); ``trial_id`` names all of them."""
-    if trials < 1:
-        raise ConfigError(f"--trials: must be >= 1, got {trials}")
+    """One spec per (route, controller, seed); ``trial_id`` names all of them. ``seeds``: N
+    (seeds 0..N-1) or the seeds."""
+    chosen = seed_tuple(seeds)
     specs = []
     for route, scene in routes.items():
         for name in controllers:
             stack = stack_mapping(name, pose_source, noise)
             stack["perturb_start"] = perturb_start
-            for seed in range(trials):
+            for seed in chosen:
                 spec: dict[str, Any] = {
                     "trial_id": f"{route}:{name}:{pose_source}:{noise}:{seed}",
                     "scene": scene, "route": route, "config": name, "seed": seed,
@@ -143,16 +146,20 @@ def summarise(records: list[dict[str, Any]], routes: Mapping[str, str],
     return by_ctrl, by_route
 
 
-def run_avoidance(out_dir: str | Path, trials: int = DEFAULT_TRIALS, controller: str = "both",
+def run_avoidance(out_dir: str | Path, trials: int | None = None, controller: str = "both",
                   pose_source: str = "amcl", noise: str = "default", workers: int | None = None,
                   progress: bool = True, routes: Sequence[str] | None = None,
                   max_time_s: float | None = None,
-                  route_scenes: Mapping[str, str] | None = None) -> dict[str, Any]:
+                  route_scenes: Mapping[str, str] | None = None,
+                  seeds: str | Sequence[int] | None = None) -> dict[str, Any]:
     """Run (or resume) the experiment in ``out_dir``; return the summary record.
 
-    ``routes`` picks a subset of routes 1-4; ``route_scenes`` (route -> scene) replaces them
-    with any scene's routes (tests, new scenes).
+    ``trials`` N runs seeds 0..N-1 (default ``DEFAULT_TRIALS``), ``seeds`` (``"A:B"`` or a
+    list) the given ones instead; giving both is an error. ``routes`` picks a subset of
+    routes 1-4; ``route_scenes`` (route -> scene) replaces them with any scene's routes
+    (tests, new scenes).
     """
+    chosen_seeds = resolve_seeds(trials, seeds, DEFAULT_TRIALS)
     chosen = dict(AVOIDANCE_ROUTES) if route_scenes is None else dict(route_scenes)
     if routes is not None:
         unknown = [r for r in routes if r not in chosen]
@@ -161,7 +168,7 @@ def run_avoidance(out_dir: str | Path, trials: int = DEFAULT_TRIALS, controller:
                               f"{', '.join(chosen)}")
         chosen = {r: chosen[r] for r in routes}
     names = controller_set(controller)
-    specs = trial_specs(chosen, names, trials, pose_source, noise, max_time_s=max_time_s)
+    specs = trial_specs(chosen, names, chosen_seeds, pose_source, noise, max_time_s=max_time_s)
     raw = run_batch(navigation_trial, specs, out_dir, workers=workers, progress=progress)
     records = [_labelled(r, s) for r, s in zip(raw, specs, strict=True)]
     by_ctrl, by_route = summarise(records, chosen, names)
@@ -171,9 +178,10 @@ def run_avoidance(out_dir: str | Path, trials: int = DEFAULT_TRIALS, controller:
         "thesis": avoidance_thesis(),
         "pose_source": pose_source,
         "noise": noise,
-        "trials": trials,
+        "trials": len(chosen_seeds),
+        "seeds": list(chosen_seeds),
         "inputs": {"scenes": chosen, "controllers": {n: CONTROLLERS[n] for n in names},
-                   "seeds": list(range(trials)), "perturb_start": "+-0.2 m, +-5 deg",
+                   "seeds": list(chosen_seeds), "perturb_start": "+-0.2 m, +-5 deg",
                    "goal_tolerance": "0.25 m, 0.25 rad", "max_time_s": max_time_s,
                    "results": str(Path(out_dir) / "results.jsonl")},
     }

@@ -2,7 +2,8 @@
 finishes; specs already there (by ``trial_id``) are skipped, so an interrupted batch resumes.
 
 ``trial_fn(spec) -> dict`` must be picklable (a module-level function). A trial that raises
-is recorded with ``error`` (its type and message) rather than stopping the batch.
+is recorded with ``error`` (its type and message) rather than stopping the batch. A spec's
+``seed`` is copied into its record (unless the trial set one), so every line names its seed.
 """
 
 from __future__ import annotations
@@ -32,6 +33,8 @@ def _call(job: tuple[TrialFn, dict[str, Any]]) -> dict[str, Any]:
         record = {"error": f"{type(exc).__name__}: {exc}",
                   "traceback": traceback.format_exc(limit=5)}
     record["trial_id"] = spec["trial_id"]
+    if "seed" in spec:  # every record names its seed, a trial that raised included
+        record.setdefault("seed", spec["seed"])
     return record
 
 

@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -14,25 +15,25 @@ from ackernav.experiments.avoidance import (
 )
 from ackernav.experiments.batch import run_batch
 from ackernav.experiments.report import aggregate
+from ackernav.experiments.seeds import resolve_seeds, seed_tuple
 from ackernav.experiments.thesis import AVOIDANCE_CLASSES
 
-__all__ = ["LAB_ROUTE", "LAB_SCENE", "lab_specs", "run_lab"]
+__all__ = ["DEFAULT_TRIALS", "LAB_ROUTE", "LAB_SCENE", "lab_specs", "run_lab"]
 
 LAB_SCENE = "lab_236"
 LAB_ROUTE = "lab_route"
+#: Default trials (seeds 0..N-1) per controller.
+DEFAULT_TRIALS = 10
 
 
-def lab_specs(trials: int, controllers: tuple[str, ...], pose_source: str, noise: str,
-              max_time_s: float | None = None) -> list[dict[str, Any]]:
-    """One spec per (controller, seed) on the lab route."""
-    from ackernav.errors import ConfigError
-
-    if trials < 1:
-        raise ConfigError(f"--trials: must be >= 1, got {trials}")
+def lab_specs(seeds: int | Sequence[int], controllers: tuple[str, ...], pose_source: str,
+              noise: str, max_time_s: float | None = None) -> list[dict[str, Any]]:
+    """One spec per (controller, seed) on the lab route; ``seeds``: N (0..N-1) or the seeds."""
+    chosen = seed_tuple(seeds)
     specs = []
     for name in controllers:
         stack = stack_mapping(name, pose_source, noise)
-        for seed in range(trials):
+        for seed in chosen:
             spec: dict[str, Any] = {"trial_id": f"lab:{name}:{pose_source}:{noise}:{seed}",
                                     "scene": LAB_SCENE, "route": LAB_ROUTE, "config": name,
                                     "seed": seed, "stack": stack}
@@ -42,15 +43,18 @@ def lab_specs(trials: int, controllers: tuple[str, ...], pose_source: str, noise
     return specs
 
 
-def run_lab(out_dir: str | Path, trials: int = 10, controller: str = "rpp",
+def run_lab(out_dir: str | Path, trials: int | None = None, controller: str = "rpp",
             pose_source: str = "amcl", noise: str = "default", workers: int | None = None,
             progress: bool = True, baseline: bool = False,
-            max_time_s: float | None = None) -> dict[str, Any]:
+            max_time_s: float | None = None,
+            seeds: str | Sequence[int] | None = None) -> dict[str, Any]:
     """Run (or resume) the lab experiment; top-level figures are over ``controller``'s trials
-    (``both``: rpp and mppi together); ``baseline`` adds ``rpp_thesis`` (reported apart)."""
+    (``both``: rpp and mppi together); ``baseline`` adds ``rpp_thesis`` (reported apart).
+    ``trials`` N runs seeds 0..N-1 (default ``DEFAULT_TRIALS``), ``seeds`` the given ones."""
+    chosen = resolve_seeds(trials, seeds, DEFAULT_TRIALS)
     names = tuple(n for n in controller_set(controller) if n != "rpp_thesis")
     run_names = (*names, "rpp_thesis") if baseline else names
-    specs = lab_specs(trials, run_names, pose_source, noise, max_time_s)
+    specs = lab_specs(chosen, run_names, pose_source, noise, max_time_s)
     records = run_batch(navigation_trial, specs, out_dir, workers=workers, progress=progress)
     for r, s in zip(records, specs, strict=True):
         r.setdefault("config", s["config"])
@@ -60,6 +64,7 @@ def run_lab(out_dir: str | Path, trials: int = 10, controller: str = "rpp",
         "reached_rate": main["reached_rate"], "collision_count": main["collision_count"],
         **{k: main[k] for k in AVOIDANCE_CLASSES},
         "trials": main["trials"],
+        "seeds": list(chosen),
         "controllers": {n: aggregate([r for r in records if r.get("config") == n])
                         for n in run_names},
         "thesis": {"reached_rate": None, "note": "Nav2 could not plan through the lab's doors "
@@ -68,7 +73,7 @@ def run_lab(out_dir: str | Path, trials: int = 10, controller: str = "rpp",
         "pose_source": pose_source, "noise": noise,
         "inputs": {"scene": LAB_SCENE, "route": LAB_ROUTE, "door_width_m": 0.95,
                    "controllers": {n: CONTROLLERS[n] for n in run_names},
-                   "seeds": list(range(trials)), "max_time_s": max_time_s,
+                   "seeds": list(chosen), "max_time_s": max_time_s,
                    "results": str(Path(out_dir) / "results.jsonl")},
     }
     return summary

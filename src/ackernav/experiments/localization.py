@@ -1,10 +1,19 @@
-"""Localisation in the loop: drive a route in the simulator and score pose sources against the
-ground truth; the ``experiments localization`` suite (issue 7) built on it.
+"""Localisation against the ground truth: the ``experiments localization`` suite (issue 7).
 
-One drive feeds every pose source the same odometry and scans (20 Hz ticks), so the motion
-models are compared on identical data. The route follower steers on the ground truth by
-default (``drive_on="truth"``), so a poor estimate cannot change the path the others see;
-``drive_on="estimate"`` closes the loop on the first source instead.
+Three parts, each labelled in the summary's ``inputs`` with the AMCL configuration it used:
+
+- ``closed_loop`` (the headline, :mod:`ackernav.experiments.localization_loop`): the
+  navigation stack drives routes 1-4 on its own estimate with its own AMCL options, and the
+  raw AMCL pose and the navigator's refined pose are scored apart; ``closed_loop_tuned``
+  (on request) repeats it with this module's tuned laser model ``EXPERIMENT_AMCL``.
+- ``motion_models`` (open loop): one drive per trial feeds every motion model's filter the
+  same odometry and scans (20 Hz ticks), so they are compared on identical data. The route
+  follower steers on the ground truth (``drive_on="truth"``), so a poor estimate cannot change
+  the path the others see; ``drive_on="estimate"`` closes the loop on the first source.
+- ``global`` (open loop): global localisation from a uniform cloud.
+
+Every part runs the same seeds (``--trials N``: 0..N-1, or ``--seeds A:B``); the seed is
+the simulator's and part of each ``trial_id``, so a rerun resumes by seed.
 """
 
 from __future__ import annotations
@@ -12,7 +21,7 @@ from __future__ import annotations
 import hashlib
 import json
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from functools import lru_cache
 from pathlib import Path
@@ -23,16 +32,20 @@ from numpy.typing import NDArray
 
 from ackernav.config import opt
 from ackernav.errors import ConfigError
+from ackernav.experiments.seeds import resolve_seeds, seed_tuple
 from ackernav.geometry.se2 import Pose2D, wrap_angle
 from ackernav.localization.options import AmclOptions
 from ackernav.localization.pose_source import AmclPoseSource, PoseSource, make_pose_source
 from ackernav.maps.grid import OccupancyGrid
 
 __all__ = [
+    "DEFAULT_TRIALS",
     "EXPERIMENT_AMCL",
     "GLOBAL_AMCL",
     "GLOBAL_SCENES",
     "MODEL_TYPES",
+    "OPEN_LOOP_PARTS",
+    "PARTS",
     "ROUTE_SCENES",
     "EvalOptions",
     "LocalizationRun",
@@ -43,6 +56,7 @@ __all__ = [
     "perturbed_estimate",
     "run_experiment",
     "scene_and_map",
+    "suite_trial",
     "summarize",
     "trial",
 ]
@@ -61,6 +75,14 @@ EXPERIMENT_AMCL: dict[str, Any] = {"max_beams": 180, "sigma_hit": 0.05, "z_hit":
 # among 10^5 spread over the free space) and more particles than Nav2's 2000.
 GLOBAL_AMCL: dict[str, Any] = {"global_localization_max_particles": 100000, "sigma_hit": 0.2,
                                "z_hit": 0.5, "z_rand": 0.5}
+#: The suite's parts, in the order they run; the open-loop ones drive on the truth.
+PARTS = ("closed_loop", "motion_models", "global")
+OPEN_LOOP_PARTS = ("motion_models", "global")
+#: Default trials (seeds 0..N-1) per route of each part and per global scene.
+DEFAULT_TRIALS = 20
+#: The open-loop route follower's speed and control rate.
+DRIVE_SPEED_MPS = 0.5
+CONTROL_RATE_HZ = 20.0
 
 
 @dataclass(frozen=True)
@@ -111,7 +133,7 @@ def scene_and_map(name: str) -> tuple[Any, OccupancyGrid]:
 def drive_route(world: Any, route_name: str, sources: dict[str, PoseSource],
                 initial_estimate: Pose2D | Callable[[Pose2D], Pose2D] | None, seed: int,
                 max_distance_m: float, *, noise: str = "default", laser: str = "utm30lx",
-                drive_on: str = "truth", speed_mps: float = 0.5,
+                drive_on: str = "truth", speed_mps: float = DRIVE_SPEED_MPS,
                 snapshot_at_m: Sequence[float] = (), profile: Any = None) -> LocalizationRun:
     """Drive ``route_name`` (perturbed start) for ``max_distance_m`` or to its goal, feeding
     every source each 20 Hz tick. ``initial_estimate`` (a pose, or a function of the true
@@ -150,14 +172,15 @@ def drive_route(world: Any, route_name: str, sources: dict[str, PoseSource],
         pending = [s for s in pending if s > 0.0]
     dist, contacts, reason = 0.0, 0, "distance"
     steer_pose = start.as_array()
-    max_ticks = int(math.ceil(3.0 * max_distance_m / speed_mps / 0.05)) + 200
+    dt = 1.0 / CONTROL_RATE_HZ
+    max_ticks = int(math.ceil(3.0 * max_distance_m / speed_mps / dt)) + 200
     for _ in range(max_ticks):
         cmd = follower.command(steer_pose)
         if follower.done:
             reason = "goal"
             break
         prev = info.true_pose
-        obs, info = sim.step(cmd, 0.05)
+        obs, info = sim.step(cmd, dt)
         p = info.true_pose
         dist += math.hypot(p.x - prev.x, p.y - prev.y)
         contacts += len(info.contacts)
@@ -275,14 +298,15 @@ def trial(spec: dict[str, Any]) -> dict[str, Any]:
     return out
 
 
-def experiment_specs(trials: int, max_distance_m: float, global_distance_m: float,
-                     models: Sequence[str] = tuple(MODEL_TYPES),
+def experiment_specs(seeds: int | Sequence[int], max_distance_m: float,
+                     global_distance_m: float, models: Sequence[str] = tuple(MODEL_TYPES),
                      amcl: dict[str, Any] | None = None, init_xy_m: float = 0.3,
-                     init_yaw_deg: float = 10.0) -> list[dict[str, Any]]:
-    """Tracking trials (routes 1-4 x ``trials``, every model on each) and global trials
-    (``trials`` per global scene, its routes alternating)."""
-    if trials < 1:
-        raise ConfigError(f"trials: {trials} must be >= 1")
+                     init_yaw_deg: float = 10.0,
+                     parts: Sequence[str] = OPEN_LOOP_PARTS) -> list[dict[str, Any]]:
+    """The open-loop trials: ``motion_models`` (kind ``tracking``: routes 1-4 x seeds, every
+    model on each drive, the first ``max_distance_m``) and ``global`` (each global scene x
+    seeds, its routes alternating by seed). ``seeds``: N (seeds 0..N-1) or the seeds."""
+    chosen = seed_tuple(seeds)
     if not (max_distance_m > 0.0 and global_distance_m > 0.0):
         raise ConfigError("max_distance_m and global_distance_m must be > 0")
     unknown = [m for m in models if m not in MODEL_TYPES]
@@ -291,21 +315,21 @@ def experiment_specs(trials: int, max_distance_m: float, global_distance_m: floa
     a = dict(EXPERIMENT_AMCL if amcl is None else amcl)
     # A different filter configuration or distance must not reuse old records.
     h = hashlib.sha1(json.dumps(a, sort_keys=True).encode()).hexdigest()[:8]
-    tag = f"d{max_distance_m:g}-a{h}"
     specs: list[dict[str, Any]] = []
-    for route, scene in ROUTE_SCENES.items():
-        for k in range(trials):
-            specs.append({"trial_id": f"tracking-{route}-{k}-{tag}", "kind": "tracking",
-                          "scene": scene, "route": route, "seed": 1000 + k,
-                          "models": list(models), "amcl": a, "max_distance_m": max_distance_m,
-                          "init_xy_m": init_xy_m, "init_yaw_deg": init_yaw_deg})
-    for scene, routes in GLOBAL_SCENES.items():
-        for k in range(trials):
-            specs.append({"trial_id": f"global-{scene}-{k}-d{global_distance_m:g}-a{h}",
-                          "kind": "global", "scene": scene, "route": routes[k % len(routes)],
-                          "seed": 5000 + k, "models": ["ackermann"],
-                          "amcl": {**a, **GLOBAL_AMCL},
-                          "max_distance_m": global_distance_m})
+    if "motion_models" in parts:
+        for route, scene in ROUTE_SCENES.items():
+            specs += [{"trial_id": f"tracking:{route}:{seed}:d{max_distance_m:g}:a{h}",
+                       "kind": "tracking", "scene": scene, "route": route, "seed": seed,
+                       "models": list(models), "amcl": a, "max_distance_m": max_distance_m,
+                       "init_xy_m": init_xy_m, "init_yaw_deg": init_yaw_deg}
+                      for seed in chosen]
+    if "global" in parts:
+        for scene, routes in GLOBAL_SCENES.items():
+            specs += [{"trial_id": f"global:{scene}:{seed}:d{global_distance_m:g}:a{h}",
+                       "kind": "global", "scene": scene, "route": routes[seed % len(routes)],
+                       "seed": seed, "models": ["ackermann"], "amcl": {**a, **GLOBAL_AMCL},
+                       "max_distance_m": global_distance_m}
+                      for seed in chosen]
     return specs
 
 
@@ -316,9 +340,10 @@ def _mean(values: Sequence[float | None]) -> float | None:
 
 def summarize(records: Sequence[dict[str, Any]], models: Sequence[str] = tuple(MODEL_TYPES)
               ) -> dict[str, Any]:
-    """The suite's summary: per model the means over trials (of the per-trial means after
-    convergence), diverged counts, and the global convergence rate."""
-    errors = [r for r in records if "error" in r]
+    """The open-loop parts: per motion model the means over trials (of the per-trial means
+    after convergence) and diverged counts (``motion_models``), and the global convergence
+    rate (``global``); ``open_loop_contacts``: of those drives. Parts with no trials are left
+    out."""
     tr = [r for r in records if r.get("kind") == "tracking" and "error" not in r]
     gl = [r for r in records if r.get("kind") == "global" and "error" not in r]
     tracking: dict[str, Any] = {}
@@ -342,45 +367,151 @@ def summarize(records: Sequence[dict[str, Any]], models: Sequence[str] = tuple(M
                                           if r["route"] == route))}
                 for route in sorted({r["route"] for r in tr})},
         }
-    g = [r["models"]["ackermann"] for r in gl]
-    by_scene = {s: [r["models"]["ackermann"] for r in gl if r["scene"] == s]
-                for s in sorted({r["scene"] for r in gl})}
-    conv_d = [x["convergence_distance_m"] for x in g if x["converged"]]
-    glob = {
-        "converged_rate": float(np.mean([bool(x["converged"]) for x in g])) if g else None,
-        "median_convergence_distance_m": float(np.median(conv_d)) if conv_d else None,
-        "mean_pos_err_m": _mean([x["mean_pos_err_m"] for x in g if x["converged"]]),
-        "trials": len(g),
-        "per_scene": {s: float(np.mean([bool(x["converged"]) for x in v])) for s, v in
-                      by_scene.items()},
-    }
-    return {"tracking": tracking, "global": glob, "pose_source": "amcl",
-            "trials": len(tr) + len(gl), "failed_trials": len(errors),
-            "contacts": int(sum(r.get("contacts", 0) for r in tr + gl))}
+    out: dict[str, Any] = {"open_loop_contacts": int(sum(r.get("contacts", 0) for r in tr + gl))}
+    if tracking:
+        out["motion_models"] = tracking
+    if gl:
+        g = [r["models"]["ackermann"] for r in gl]
+        by_scene = {s: [r["models"]["ackermann"] for r in gl if r["scene"] == s]
+                    for s in sorted({r["scene"] for r in gl})}
+        conv_d = [x["convergence_distance_m"] for x in g if x["converged"]]
+        out["global"] = {
+            "converged_rate": float(np.mean([bool(x["converged"]) for x in g])),
+            "median_convergence_distance_m": float(np.median(conv_d)) if conv_d else None,
+            "mean_pos_err_m": _mean([x["mean_pos_err_m"] for x in g if x["converged"]]),
+            "trials": len(g),
+            "per_scene": {s: float(np.mean([bool(x["converged"]) for x in v])) for s, v in
+                          by_scene.items()},
+        }
+    return out
 
 
-def run_experiment(out_dir: str | Path, trials: int = 20, max_distance_m: float = 40.0,
-                   global_distance_m: float = 20.0, workers: int | None = None,
-                   amcl: dict[str, Any] | None = None, progress: bool = True,
-                   models: Sequence[str] = tuple(MODEL_TYPES)) -> dict[str, Any]:
-    """Run (or resume) the suite into ``out_dir/results.jsonl`` and return its summary."""
+def suite_trial(spec: dict[str, Any]) -> dict[str, Any]:
+    """Any trial of the suite (picklable): closed-loop ones by ``run_navigation``, the
+    open-loop ones by :func:`trial`."""
+    if spec["kind"] == "closed_loop":
+        from ackernav.experiments.localization_loop import closed_loop_trial
+
+        return closed_loop_trial(spec)
+    return trial(spec)
+
+
+def _parts(parts: Sequence[str]) -> tuple[str, ...]:
+    chosen = tuple(dict.fromkeys(parts))
+    unknown = [p for p in chosen if p not in PARTS]
+    if unknown or not chosen:
+        raise ConfigError(f"--parts: {', '.join(unknown) or 'nothing'} given; a comma list "
+                          f"of {', '.join(PARTS)}")
+    return chosen
+
+
+def run_experiment(out_dir: str | Path, trials: int | None = None,
+                   max_distance_m: float = 40.0, global_distance_m: float = 20.0,
+                   workers: int | None = None, amcl: dict[str, Any] | None = None,
+                   progress: bool = True, models: Sequence[str] = tuple(MODEL_TYPES),
+                   seeds: str | Sequence[int] | None = None, parts: Sequence[str] = PARTS,
+                   compare_tuned: bool = False, noise: str = "default",
+                   closed_loop_routes: Mapping[str, str] | None = None,
+                   closed_loop_max_time_s: float | None = None) -> dict[str, Any]:
+    """Run (or resume) the suite into ``out_dir/results.jsonl`` and return its summary.
+
+    ``closed_loop`` (the headline): the stack drives each route on its own AMCL estimate
+    with its own AMCL options; ``compare_tuned`` adds ``closed_loop_tuned``, the same trials
+    with ``EXPERIMENT_AMCL``'s laser model. ``motion_models`` and ``global`` are open loop
+    (the robot drives on the truth) with ``amcl`` (default ``EXPERIMENT_AMCL``). ``trials``
+    N runs seeds 0..N-1 (default ``DEFAULT_TRIALS``) of every part, ``seeds`` the given ones.
+    ``closed_loop_routes`` (route -> scene, default routes 1-4) and ``closed_loop_max_time_s``
+    (default: the navigation time budget) shrink the closed loop (tests).
+    """
     from ackernav.experiments.batch import run_batch
+    from ackernav.experiments.localization_loop import (
+        CLOSED_LOOP_CONFIGS,
+        closed_loop_block,
+        closed_loop_specs,
+    )
 
-    specs = experiment_specs(trials, max_distance_m, global_distance_m, models, amcl)
-    records = run_batch(trial, specs, out_dir, workers=workers, progress=progress)
-    summary = summarize(records, models)
-    summary["inputs"] = {
-        "routes": dict(ROUTE_SCENES), "global_scenes": {k: list(v) for k, v in
-                                                        GLOBAL_SCENES.items()},
-        "trials_per_route": trials, "max_distance_m": max_distance_m,
-        "global_distance_m": global_distance_m, "noise": "default", "laser": "utm30lx",
-        "amcl": dict(EXPERIMENT_AMCL if amcl is None else amcl), "global_amcl": GLOBAL_AMCL,
-        "initial_pose_perturbation": "uniform +-0.3 m in x and y, +-10 deg; covariance "
-                                     "diag(0.25, 0.25, (pi/12)^2) as Nav2's RViz default",
-        "scan_match": "AmclOptions defaults: initial_pose_scan_match and "
-                      "global_localization_scan_match on (correlative seeding, "
-                      "ackernav.localization.scan_seed)",
-        "drive_on": "truth", "speed_mps": 0.5, "control_rate_hz": 20,
-        "eval": {k: getattr(EvalOptions(), k) for k in EvalOptions.__dataclass_fields__},
-        "out_dir": str(out_dir)}
+    chosen = resolve_seeds(trials, seeds, DEFAULT_TRIALS)
+    chosen_parts = _parts(parts)
+    ev = EvalOptions()
+    configs = [c for c in CLOSED_LOOP_CONFIGS if c == "stack" or compare_tuned]
+    loop_routes = dict(ROUTE_SCENES if closed_loop_routes is None else closed_loop_routes)
+    specs: list[dict[str, Any]] = []
+    if "closed_loop" in chosen_parts:
+        for config in configs:
+            specs += closed_loop_specs(config, loop_routes, chosen, noise, ev.diverge_pos_m,
+                                       closed_loop_max_time_s)
+    specs += experiment_specs(chosen, max_distance_m, global_distance_m, models, amcl,
+                              parts=chosen_parts)
+    records = run_batch(suite_trial, specs, out_dir, workers=workers, progress=progress)
+    summary: dict[str, Any] = {}
+    if "closed_loop" in chosen_parts:
+        for config in configs:
+            key = "closed_loop" if config == "stack" else f"closed_loop_{config}"
+            summary[key] = closed_loop_block(
+                [r for r, s in zip(records, specs, strict=True)
+                 if s["kind"] == "closed_loop" and s["config"] == config], list(loop_routes))
+    summary.update(summarize(records, models))
+    summary.update({"pose_source": "amcl", "seeds": list(chosen), "trials": len(records),
+                    "failed_trials": sum(1 for r in records if "error" in r)})
+    summary["inputs"] = _inputs(chosen, chosen_parts, configs, max_distance_m,
+                                global_distance_m, models, amcl, noise, ev, out_dir)
+    if "closed_loop" in chosen_parts:
+        summary["inputs"]["closed_loop_routes"] = loop_routes
+        summary["inputs"]["closed_loop_max_time_s"] = closed_loop_max_time_s
     return summary
+
+
+def _inputs(seeds: Sequence[int], parts: Sequence[str], configs: Sequence[str],
+            max_distance_m: float, global_distance_m: float, models: Sequence[str],
+            amcl: dict[str, Any] | None, noise: str, ev: EvalOptions,
+            out_dir: str | Path) -> dict[str, Any]:
+    """What each part measured, with the AMCL configuration of each figure."""
+    from ackernav.experiments.localization_loop import (
+        CLOSED_LOOP_CONFIGS,
+        amcl_inputs,
+        stack_amcl_options,
+    )
+    from ackernav.missions.stack import StackOptions
+
+    a = dict(EXPERIMENT_AMCL if amcl is None else amcl)
+    stack = StackOptions()
+    out: dict[str, Any] = {"seeds": list(seeds), "parts": list(parts), "routes":
+                           dict(ROUTE_SCENES), "noise": noise, "laser": "utm30lx",
+                           "eval": {k: getattr(ev, k) for k in EvalOptions.__dataclass_fields__},
+                           "out_dir": str(out_dir)}
+    for config in configs if "closed_loop" in parts else ():
+        key = "closed_loop" if config == "stack" else f"closed_loop_{config}"
+        out[key] = {
+            **amcl_inputs(stack_amcl_options(CLOSED_LOOP_CONFIGS[config]), True,
+                          "estimate (the navigator's refined pose)"),
+            "amcl_config": config, "amcl_overrides": dict(CLOSED_LOOP_CONFIGS[config]),
+            "call": "ackernav.missions.goto.run_navigation", "controller": "rpp",
+            "pose_source": "amcl", "noise": noise,
+            "pose_refinement": {"scan_refiner": stack.scan_refiner.enabled,
+                                "pose_smoother": stack.pose_smoother.enabled},
+            "distance": "the whole route (run_navigation has no distance limit; the time "
+                        "budget is 3x the planned path at the nominal speed)",
+            "start": "the true start perturbed +-0.2 m, +-5 deg; AMCL starts at the nominal "
+                     "start with the stack's by-hand covariance",
+            "diverged_above_m": ev.diverge_pos_m,
+            "error_rms_m": "mean over trials of each trial's RMS position error over every "
+                           "controller tick; error_max_m: the largest at any tick"}
+    if "motion_models" in parts:
+        out["motion_models"] = {
+            **amcl_inputs(_amcl_options("ackermann", a), False, "truth"),
+            "robot_model_type": {m: MODEL_TYPES[m] for m in models}, "amcl_overrides": a,
+            "max_distance_m": max_distance_m, "speed_mps": DRIVE_SPEED_MPS,
+            "control_rate_hz": CONTROL_RATE_HZ,
+            "initial_pose_perturbation": "uniform +-0.3 m in x and y, +-10 deg; covariance "
+                                         "diag(0.25, 0.25, (pi/12)^2) as Nav2's RViz default",
+            "scan_match": "AmclOptions defaults: initial_pose_scan_match on"}
+    if "global" in parts:
+        g = _amcl_options("ackermann", {**a, **GLOBAL_AMCL})
+        out["global"] = {**amcl_inputs(g, False, "truth"),
+                         "global_localization_max_particles":
+                             g.global_localization_max_particles,
+                         "amcl_overrides": {**a, **GLOBAL_AMCL},
+                         "scenes": {k: list(v) for k, v in GLOBAL_SCENES.items()},
+                         "global_distance_m": global_distance_m,
+                         "scan_match": "global_localization_scan_match on"}
+    return out

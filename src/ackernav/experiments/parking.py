@@ -3,8 +3,9 @@ ETSI corridor, per method (``planned``, ours; ``scripted``, the thesis's), besid
 and the slot-length sweep that measures how short a slot the planned manoeuvre parks in.
 
 A trial is ``parking_trial(spec)``, a pure function of (scene, side, method, pose source,
-noise, seed); the seed is the trial index and the simulator draws the start perturbation
-and the per-trial noise from it (CONVENTIONS.md). Records go to ``results.jsonl`` as each
+noise, seed); seeds are 0..N-1 (``trials``) or given (``seeds``, ``--seeds A:B``), and the
+simulator draws the start perturbation and the per-trial noise from the seed
+(CONVENTIONS.md), which is part of each ``trial_id``. Records go to ``results.jsonl`` as each
 trial finishes; a rerun in the same folder resumes. Random occupancy #1 parks on the left
 and #2 on the right, as in the thesis's tables 9 and 10 (``thesis.PARKING_VIRTUAL``).
 """
@@ -18,6 +19,7 @@ from typing import Any
 
 from ackernav.errors import ConfigError
 from ackernav.experiments.batch import run_batch
+from ackernav.experiments.seeds import resolve_seeds, seed_tuple
 from ackernav.experiments.thesis import PARKING_REAL, PARKING_VIRTUAL, parking_counts
 from ackernav.parking.outcome import OUTCOME_CLASSES
 from ackernav.world.model import World
@@ -67,9 +69,7 @@ def method_set(choice: str) -> tuple[str, ...]:
     return chosen
 
 
-def _check(trials: int, pose_source: str, noise: str) -> None:
-    if trials < 1:
-        raise ConfigError(f"--trials: must be >= 1, got {trials}")
+def _check(pose_source: str, noise: str) -> None:
     if pose_source not in _POSE_SOURCES:
         raise ConfigError(f"--pose-source: unknown {pose_source!r}; one of "
                           f"{', '.join(_POSE_SOURCES)}")
@@ -78,16 +78,18 @@ def _check(trials: int, pose_source: str, noise: str) -> None:
 
 
 def trial_specs(experiments: Mapping[str, Mapping[str, str]], methods: Sequence[str],
-                trials: int, pose_source: str, noise: str,
+                seeds: int | Sequence[int], pose_source: str, noise: str,
                 max_time_s: float | None = None) -> list[dict[str, Any]]:
-    """One spec per (experiment, method, seed); ``trial_id`` names all of them."""
-    _check(trials, pose_source, noise)
+    """One spec per (experiment, method, seed); ``trial_id`` names all of them. ``seeds``: N
+    (seeds 0..N-1) or the seeds."""
+    chosen = seed_tuple(seeds)
+    _check(pose_source, noise)
     specs = []
     for name, e in experiments.items():
         for method in methods:
             if method not in _METHODS:
                 raise ConfigError(f"method: unknown {method!r}; one of planned, scripted")
-            for seed in range(trials):
+            for seed in chosen:
                 spec: dict[str, Any] = {
                     "trial_id": f"{name}:{method}:{pose_source}:{noise}:{seed}",
                     "experiment": name, "scene": e["scene"], "side": e["side"],
@@ -234,12 +236,15 @@ def thesis_block() -> dict[str, Any]:
                      "each; corridor: the real Hunter, 39 runs"}
 
 
-def run_parking_experiments(out_dir: str | Path, trials: int = DEFAULT_TRIALS,
+def run_parking_experiments(out_dir: str | Path, trials: int | None = None,
                             method: str = "both", pose_source: str = "amcl",
                             noise: str = "default", workers: int | None = None,
                             progress: bool = True, experiments: Sequence[str] | None = None,
-                            max_time_s: float | None = None) -> dict[str, Any]:
-    """Run (or resume) the ten experiments in ``out_dir``; return the summary record."""
+                            max_time_s: float | None = None,
+                            seeds: str | Sequence[int] | None = None) -> dict[str, Any]:
+    """Run (or resume) the ten experiments in ``out_dir``; return the summary record.
+    ``trials`` N runs seeds 0..N-1 (default ``DEFAULT_TRIALS``), ``seeds`` the given ones."""
+    chosen_seeds = resolve_seeds(trials, seeds, DEFAULT_TRIALS)
     chosen = dict(EXPERIMENTS)
     if experiments is not None:
         unknown = [e for e in experiments if e not in chosen]
@@ -248,7 +253,7 @@ def run_parking_experiments(out_dir: str | Path, trials: int = DEFAULT_TRIALS,
                               f"{', '.join(chosen)}")
         chosen = {e: chosen[e] for e in experiments}
     methods = method_set(method)
-    specs = trial_specs(chosen, methods, trials, pose_source, noise, max_time_s)
+    specs = trial_specs(chosen, methods, chosen_seeds, pose_source, noise, max_time_s)
     raw = run_batch(parking_trial, specs, out_dir, workers=workers, progress=progress)
     by_id = {r["trial_id"]: r for r in raw}
     records = [{**by_id[s["trial_id"]], "experiment": s["experiment"], "method": s["method"]}
@@ -275,10 +280,11 @@ def run_parking_experiments(out_dir: str | Path, trials: int = DEFAULT_TRIALS,
         "thesis": thesis,
         "pose_source": pose_source,
         "noise": noise,
-        "trials": trials,
+        "trials": len(chosen_seeds),
+        "seeds": list(chosen_seeds),
         "inputs": {"experiments": {n: {"scene": e["scene"], "side": e["side"]}
                                    for n, e in chosen.items()},
-                   "methods": list(methods), "seeds": list(range(trials)),
+                   "methods": list(methods), "seeds": list(chosen_seeds),
                    "perturb_start": "+-0.2 m, +-5 deg", "max_time_s": max_time_s or 180.0,
                    "results": str(Path(out_dir) / "results.jsonl")},
     }
@@ -296,19 +302,22 @@ def min_length_reaching(rates: Mapping[float, float | None], threshold: float = 
     return best
 
 
-def run_parking_sweep(out_dir: str | Path, trials: int = DEFAULT_TRIALS,
+def run_parking_sweep(out_dir: str | Path, trials: int | None = None,
                       pose_source: str = "amcl", noise: str = "default",
                       workers: int | None = None, progress: bool = True,
                       lengths: Sequence[float] = SWEEP_LENGTHS_M, depth_m: float = 1.0,
                       max_gear_changes: int = 8,
-                      max_time_s: float | None = None) -> dict[str, Any]:
+                      max_time_s: float | None = None,
+                      seeds: str | Sequence[int] | None = None) -> dict[str, Any]:
     """Park the planned method in a known slot of each length (no search); per length the
-    correct rate and gear changes, and ``min_slot_length_95_m``."""
-    _check(trials, pose_source, noise)
+    correct rate and gear changes, and ``min_slot_length_95_m``. ``trials`` N runs seeds
+    0..N-1 per length (default ``DEFAULT_TRIALS``), ``seeds`` the given ones."""
+    chosen_seeds = resolve_seeds(trials, seeds, DEFAULT_TRIALS)
+    _check(pose_source, noise)
     specs = []
     for length in lengths:
         sweep_world(float(length), depth_m)  # a bad length fails before any trial runs
-        for seed in range(trials):
+        for seed in chosen_seeds:
             spec: dict[str, Any] = {
                 "trial_id": f"sweep:{float(length):.3f}x{depth_m:.2f}:planned:{pose_source}:"
                             f"{noise}:{seed}",
@@ -343,11 +352,12 @@ def run_parking_sweep(out_dir: str | Path, trials: int = DEFAULT_TRIALS,
         "method": "planned",
         "pose_source": pose_source,
         "noise": noise,
-        "trials": trials,
+        "trials": len(chosen_seeds),
+        "seeds": list(chosen_seeds),
         "inputs": {"scene": "sweep_world(L): one free slot L x depth between occupied 2.125 m "
                             "slots, right side, known slot (--slot), no search",
                    "lengths_m": [float(v) for v in lengths], "depth_m": depth_m,
                    "correct_within_gear_changes": max_gear_changes, "threshold": 0.95,
-                   "seeds": list(range(trials)), "max_time_s": max_time_s or 180.0,
+                   "seeds": list(chosen_seeds), "max_time_s": max_time_s or 180.0,
                    "results": str(Path(out_dir) / "results.jsonl")},
     }

@@ -88,10 +88,17 @@ _HEADER = ("  controller  clean recovered failed /n   coll  time_s  path_m  xte_
            " rev/10m clear_m")
 
 
+def _seeds(summary: Mapping[str, Any]) -> str:
+    from ackernav.experiments.seeds import seeds_text
+
+    return f" ({seeds_text(summary['seeds'])})" if summary.get("seeds") else ""
+
+
 def format_avoidance(summary: Mapping[str, Any]) -> str:
     """The human report: one table per route (ours and the thesis's row), then totals."""
     lines = [f"avoidance: pose source {summary['pose_source']}, noise {summary['noise']}, "
-             f"{summary['trials']} trial(s) per route and controller"]
+             f"{summary['trials']} trial(s) per route and controller"
+             f"{_seeds(summary)}"]
     thesis = summary["thesis"]["routes"]
     for route, blocks in summary["routes"].items():
         lines.append(f"{route} ({summary['inputs']['scenes'][route]})")
