@@ -84,8 +84,9 @@ def _closed(label: str, b: Mapping[str, Any], i: Mapping[str, Any]) -> list[str]
     for route, r in b["per_route"].items():
         lines.append(f"  {route}: raw {_m(r['amcl_error_rms_m'])} / max "
                      f"{_m(r['amcl_error_max_m'])}, refined {_m(r['refined_error_rms_m'])} / "
-                     f"max {_m(r['refined_error_max_m'])}, diverged {r['amcl_diverged_count']}"
-                     f"/{r['refined_diverged_count']} of {r['trials']}")
+                     f"max {_m(r['refined_error_max_m'])}, diverged raw "
+                     f"{r['amcl_diverged_count']} / refined {r['refined_diverged_count']} of "
+                     f"{r['trials']}")
     return lines
 
 
