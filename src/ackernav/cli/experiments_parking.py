@@ -26,9 +26,8 @@ def register(commands: Commands) -> None:
     add_seed_arguments(p, DEFAULT_TRIALS, "per experiment and method, or per sweep length")
     p.add_argument("--method", default="both", help="planned | scripted | both (default both; "
                    "the sweep is always planned)")
-    p.add_argument("--pose-source", default=None,
-                   help="ground_truth | odometry | amcl (default amcl; the sweep's default is "
-                        "odometry: its known slot is placed with the start's map -> odom)")
+    p.add_argument("--pose-source", default="amcl",
+                   help="ground_truth | odometry | amcl (default amcl)")
     p.add_argument("--noise", default="default", help="default | none | harsh")
     p.add_argument("--sweep", action="store_true",
                    help="park (planned, known slot) in slots 2.125 m and 2.10 -> 1.30 m long, "
@@ -55,7 +54,7 @@ def _parking(args: argparse.Namespace) -> int:
     if args.sweep:
         out = args.output or "runs/parking_sweep"
         summary = run_parking_sweep(out, trials=args.trials, seeds=args.seeds,
-                                    pose_source=args.pose_source or "odometry",
+                                    pose_source=args.pose_source,
                                     noise=args.noise, workers=args.workers,
                                     max_time_s=args.max_time_s)
         human = format_sweep(summary)

@@ -27,6 +27,7 @@ from ackernav.world.model import World
 __all__ = [
     "DEFAULT_TRIALS",
     "EXPERIMENTS",
+    "METHOD_PROFILES",
     "SWEEP_LENGTHS_M",
     "method_block",
     "method_set",
@@ -77,6 +78,11 @@ def _check(pose_source: str, noise: str) -> None:
         raise ConfigError(f"--noise: unknown {noise!r}; one of {', '.join(_NOISES)}")
 
 
+#: The robot each method runs on: ours on the Hunter 2.0, the thesis's script on the robot
+#: the thesis modelled in CoppeliaSim (its wheelbase and steering limit).
+METHOD_PROFILES: dict[str, str] = {"planned": "hunter2", "scripted": "hunter2_thesis"}
+
+
 def trial_specs(experiments: Mapping[str, Mapping[str, str]], methods: Sequence[str],
                 seeds: int | Sequence[int], pose_source: str, noise: str,
                 max_time_s: float | None = None) -> list[dict[str, Any]]:
@@ -94,7 +100,7 @@ def trial_specs(experiments: Mapping[str, Mapping[str, str]], methods: Sequence[
                     "trial_id": f"{name}:{method}:{pose_source}:{noise}:{seed}",
                     "experiment": name, "scene": e["scene"], "side": e["side"],
                     "method": method, "pose_source": pose_source, "noise": noise,
-                    "seed": seed}
+                    "seed": seed, "profile": METHOD_PROFILES[method]}
                 if max_time_s is not None:
                     spec["max_time_s"] = max_time_s
                 specs.append(spec)
@@ -285,6 +291,7 @@ def run_parking_experiments(out_dir: str | Path, trials: int | None = None,
         "inputs": {"experiments": {n: {"scene": e["scene"], "side": e["side"]}
                                    for n, e in chosen.items()},
                    "methods": list(methods), "seeds": list(chosen_seeds),
+                   "profiles": {m: METHOD_PROFILES[m] for m in methods},
                    "perturb_start": "+-0.2 m, +-5 deg", "max_time_s": max_time_s or 180.0,
                    "results": str(Path(out_dir) / "results.jsonl")},
     }
