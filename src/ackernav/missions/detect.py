@@ -19,7 +19,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from ackernav.errors import AckernavError, ConfigError
 from ackernav.geometry.se2 import Pose2D, compose, inverse
-from ackernav.parking.detection import DetectedSlot, Side
+from ackernav.parking.detection import DetectedSlot, Side, SlotDetector
 from ackernav.parking.scan_gaps import ScanGapsDetector, ScanGapsOptions
 from ackernav.parking.side_beams import SideBeamsDetector, SideBeamsOptions
 from ackernav.robot.interface import LaserScan, Odometry
@@ -68,7 +68,7 @@ class SlotReplay:
     distance_m: float
 
 
-def make_detector(name: str, sides: tuple[Side, ...], mount: ArrayLike) -> Any:
+def make_detector(name: str, sides: tuple[Side, ...], mount: ArrayLike) -> SlotDetector:
     """A slot detector by name for a laser at ``mount`` (x, y, yaw in base_link)."""
     mount = np.asarray(mount, dtype=float)
     if name == "scan_gaps":
@@ -125,7 +125,7 @@ def detect_in_records(scans: Sequence[LaserScan], odometry: Sequence[Odometry],
         odom_from_det = compose(odom_pose, inverse(det_pose))
         for slot in det.update(scan, det_pose):
             found.append((slot, odom_from_det, int(scan.stamp_ns)))
-    final = det.estimate() if isinstance(det, ScanGapsDetector) else []
+    final = det.estimate()
     out = []
     for slot, tf, stamp in found:
         best = _refined(slot, final)

@@ -31,6 +31,7 @@ from ackernav.missions.runner import (
     run_mission,
 )
 from ackernav.missions.stack import NavParts, StackOptions, build_navigation
+from ackernav.navigation.navigator import Navigator
 from ackernav.planning.path import Path as PlanPath
 from ackernav.robot.interface import Observation, Robot, SteerCommand, Twist
 from ackernav.world.model import World
@@ -82,7 +83,7 @@ class NavigateMission:
         self.planned_length_m = 0.0
 
     @property
-    def navigator(self) -> Any:
+    def navigator(self) -> Navigator:
         """The navigator (events, costmaps, path)."""
         return self.parts.navigator
 
