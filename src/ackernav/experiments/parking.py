@@ -216,6 +216,12 @@ def method_block(records: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
         "contact_count": counts["contact"],
         "contact_sides": sides,
         "not_detected_count": counts["not_detected"],
+        "aborted_count": counts["aborted"],
+        "none_found_ok_count": counts["none_found_ok"],
+        "success_rate": (counts["correct"] + counts["none_found_ok"]) / n if n else None,
+        # The smallest footprint-to-obstacle distance of any trial, over its whole run.
+        "min_clearance_m": min((float(r["min_clearance_m"]) for r in ok
+                                if r.get("min_clearance_m") is not None), default=None),
         "missed_slots": sum(int(r.get("missed_slots") or 0) for r in ok),
         "false_slots": sum(int(r.get("false_slots") or 0) for r in ok),
         "mean_time_s": _mean(r.get("time_s") for r in found),
