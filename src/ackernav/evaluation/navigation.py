@@ -19,9 +19,9 @@ import numpy as np
 
 from ackernav.config import opt
 from ackernav.errors import ConfigError
+from ackernav.evaluation.run_folder import write_run
 from ackernav.evaluation.truth import TruthLog
 from ackernav.geometry.se2 import Pose2D
-from ackernav.io import write_json
 from ackernav.missions.common import load_static_map
 from ackernav.missions.goto import NavigateMission, run_navigate
 from ackernav.missions.metrics import cross_track_error, path_length, steer_reversals
@@ -143,7 +143,7 @@ def run_navigation(req: NavigationRequest, out_dir: Path | None = None, *, gif: 
                                         else None)})
     if out_dir is not None:
         plan = mission.paths[-1][1].poses if mission.paths else None
-        _write_run(out_dir, summary, req.world, log.trace(plan), gif)
+        write_run(out_dir, summary, req.world, log.trace(plan), gif)
     return summary
 
 
@@ -234,15 +234,3 @@ def _sink(out_dir: Path | None, record: bool, live: Any, profile: RobotProfile) 
     from ackernav.interop.run_sink import RunSink
 
     return RunSink(out_dir if record else None, record=record, live=live)
-
-
-def _write_run(out_dir: Path, summary: dict[str, Any], world: World, trace: Any,
-               gif: bool) -> None:
-    out_dir.mkdir(parents=True, exist_ok=True)
-    write_json(out_dir / "summary.json", summary)
-    trace.save(out_dir / "trace.npz")
-    from ackernav.viz.run import save_run_gif, save_run_png
-
-    save_run_png(world, trace, out_dir / "run.png")
-    if gif:
-        save_run_gif(world, trace, out_dir / "run.gif")

@@ -18,9 +18,9 @@ from numpy.typing import NDArray
 
 from ackernav.errors import ConfigError
 from ackernav.evaluation.outcome import ContactRecord, classify
+from ackernav.evaluation.run_folder import write_run
 from ackernav.evaluation.truth import TruthLog
 from ackernav.geometry.se2 import Pose2D, compose, relative
-from ackernav.io import write_json
 from ackernav.missions.common import load_static_map
 from ackernav.missions.metrics import path_length
 from ackernav.missions.park import (
@@ -100,15 +100,7 @@ def run_parking(req: ParkingRequest, out_dir: Path | None = None, *, gif: bool =
                     "realtime_factor": (result.time_s / result.wall_s if result.wall_s > 0
                                         else None)})
     if out_dir is not None:
-        out_dir.mkdir(parents=True, exist_ok=True)
-        write_json(out_dir / "summary.json", summary)
-        trace = log.trace()
-        trace.save(out_dir / "trace.npz")
-        from ackernav.viz.run import save_run_gif, save_run_png
-
-        save_run_png(w, trace, out_dir / "run.png")
-        if gif:
-            save_run_gif(w, trace, out_dir / "run.gif")
+        write_run(out_dir, summary, w, log.trace(), gif)
     return summary
 
 

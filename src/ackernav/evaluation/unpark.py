@@ -16,9 +16,9 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from ackernav.evaluation.run_folder import write_run
 from ackernav.evaluation.truth import TruthLog
 from ackernav.geometry.se2 import relative
-from ackernav.io import write_json
 from ackernav.missions.common import load_static_map
 from ackernav.missions.metrics import path_length
 from ackernav.missions.runner import RunOptions, SinkObserver, run_mission
@@ -146,11 +146,5 @@ def run_unpark(world: Any, profile: RobotProfile, side: str, *, slot_name: str |
         "realtime_factor": result.time_s / result.wall_s if result.wall_s > 0 else None,
     }
     if out_dir is not None:
-        out_dir.mkdir(parents=True, exist_ok=True)
-        write_json(out_dir / "summary.json", summary)
-        trace = log.trace()
-        trace.save(out_dir / "trace.npz")
-        from ackernav.viz.run import save_run_png
-
-        save_run_png(world, trace, out_dir / "run.png")
+        write_run(out_dir, summary, world, log.trace())
     return summary

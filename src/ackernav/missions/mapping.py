@@ -17,6 +17,7 @@ from ackernav.errors import AckernavError
 from ackernav.geometry.se2 import Pose2D, compose, relative
 from ackernav.maps.grid import OccupancyGrid
 from ackernav.missions.route_follower import RouteFollower, RouteFollowerOptions
+from ackernav.missions.runner import MissionState
 from ackernav.robot.interface import LaserScan, Observation, Odometry, SteerCommand, Twist
 from ackernav.slam.mapper import Mapper, MapperOptions
 from ackernav.world.model import Route
@@ -66,7 +67,7 @@ def odometry_at(stamp_ns: int, before: Odometry, after: Odometry) -> FloatArray:
     return _interp_pose(float(stamp_ns), float(before.stamp_ns), p0, float(after.stamp_ns), p1)
 
 
-class MappingMission:
+class MappingMission(MissionState):
     """Map while driving: along ``route`` with the follower on the SLAM pose seen from the
     route's (nominal) start, or with the commands a caller sets (``command``: keyboard)."""
 
@@ -86,18 +87,10 @@ class MappingMission:
         self.odo: list[FloatArray] = []
         self.scan_count = 0
         self._prev: Odometry | None = None
-        self._status = "active"
+        super().__init__()
         self._best, self._best_t = 0.0, 0.0
 
-    @property
-    def done(self) -> bool:
-        """The route is driven (or its distance cap reached)."""
-        return self._status != "active"
 
-    @property
-    def status(self) -> str:
-        """``active`` or ``succeeded``."""
-        return self._status
 
     @property
     def here(self) -> FloatArray:
@@ -140,7 +133,7 @@ class MappingMission:
         if f is None:
             return self.command
         if f.done or (o.max_distance_m > 0 and f.progress_m >= o.max_distance_m):
-            self._status = "succeeded"
+            self._end("succeeded", "route driven")
             return SteerCommand(0.0, 0.0)
         cmd = f.command(self.pose_estimate)
         if f.progress_m > self._best + 0.05:

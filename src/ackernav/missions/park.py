@@ -28,6 +28,7 @@ from ackernav.maps.grid import OccupancyGrid
 from ackernav.missions.common import check_in_map, record_tick
 from ackernav.missions.detect import make_detector
 from ackernav.missions.runner import (
+    MissionState,
     PoseTickHook,
     RunOptions,
     RunResult,
@@ -180,7 +181,7 @@ class _MotionGate:
         return True
 
 
-class ParkMission:
+class ParkMission(MissionState):
     """Search the aisle for a free slot on ``task.side``, then park in it."""
 
     name = "park"
@@ -211,25 +212,12 @@ class ParkMission:
         self.monitor_stops = 0
         self._ticks = 0
         self._start_xy = np.zeros(2)
-        self._status = "active"
-        self._reason = ""
+        super().__init__()
         self._announced: set[tuple[str, int]] = set()
 
     # Mission protocol -------------------------------------------------------------------
-    @property
-    def done(self) -> bool:
-        """Finished: parked (or gave up) and standing, or the search ended."""
-        return self._status != "active"
 
-    @property
-    def status(self) -> str:
-        """``active``, ``succeeded``, ``aborted``, ``none_found`` or ``failed``."""
-        return self._status
 
-    @property
-    def reason(self) -> str:
-        """Why it ended."""
-        return self._reason
 
     @property
     def pose_estimate(self) -> NDArray[np.float64]:
@@ -320,9 +308,6 @@ class ParkMission:
             steer = cmd.steer_rad if isinstance(cmd, SteerCommand) else 0.0
             return SteerCommand(0.0, steer)
         return cmd
-
-    def _end(self, status: str, reason: str) -> None:
-        self._status, self._reason = status, reason
 
     def record(self, sink: Any, obs: Observation, cmd: Twist | SteerCommand) -> None:
         """This tick's topics, the slots in the map frame and an event per new slot."""

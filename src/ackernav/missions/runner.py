@@ -86,6 +86,32 @@ class Mission(Protocol):
         ...
 
 
+class MissionState:
+    """The status every mission keeps: ``active`` until it ends with a verdict and why."""
+
+    def __init__(self) -> None:
+        self._status = "active"
+        self._reason = ""
+
+    @property
+    def done(self) -> bool:
+        """True once the mission has ended."""
+        return self._status != "active"
+
+    @property
+    def status(self) -> str:
+        """``active``, or the verdict it ended with."""
+        return self._status
+
+    @property
+    def reason(self) -> str:
+        """Why it ended ("" while active)."""
+        return self._reason
+
+    def _end(self, status: str, reason: str = "") -> None:
+        self._status, self._reason = status, reason
+
+
 class StepObserver(Protocol):
     """Sees every step after it happened; returns True to end the run (with a reason)."""
 

@@ -20,6 +20,7 @@ from ackernav.config import opt
 from ackernav.errors import ConfigError
 from ackernav.geometry.se2 import Pose2D, compose, inverse, relative, transform_points
 from ackernav.maps.grid import OccupancyGrid
+from ackernav.missions.runner import MissionState
 from ackernav.parking.moves import Move, unpark_moves
 from ackernav.parking.planned import PlannedOptions
 from ackernav.parking.region import ParkingRegion
@@ -79,7 +80,7 @@ def front_reach_on_map(grid: OccupancyGrid, slot_pose: NDArray[np.float64], leng
     return reach
 
 
-class UnparkMission:
+class UnparkMission(MissionState):
     """Leave the slot ``slot`` (map frame x, y, yaw, length, depth) on ``side``."""
 
     name = "unpark"
@@ -119,17 +120,9 @@ class UnparkMission:
         self._settle_until = -1.0
         self._last_dir = 1
         self.gear_changes = 0
-        self._status = "active"
+        super().__init__()
 
-    @property
-    def done(self) -> bool:
-        """Every move driven and the robot standing."""
-        return self._status != "active"
 
-    @property
-    def status(self) -> str:
-        """``active`` or ``succeeded``."""
-        return self._status
 
     @property
     def pose_estimate(self) -> NDArray[np.float64]:
@@ -174,7 +167,7 @@ class UnparkMission:
             tr.set_segment(self._to_odom(mv.poses), mv.direction)
             self._settle_until = t_s + self.options.planned.steer_settle_s
             return SteerCommand(0.0, tr.initial_steer())
-        self._status = "succeeded"
+        self._end("succeeded", "every move driven")
         return SteerCommand(0.0, 0.0)
 
     def record(self, sink: Any, obs: Observation, cmd: Twist | SteerCommand) -> None:
