@@ -186,3 +186,14 @@ def test_parkable_slots_are_free_long_enough_and_ahead(min_length_m: float) -> N
     right = {x.name for row in world.parking_rows if row.side == "right" for x in row.slots}
     assert all(p.free and p.name in right for p in parkable)
     assert bool(parkable) is (min_length_m < 10.0)
+
+
+def test_a_full_car_park_is_none_found_ok_and_the_robot_stays_out_of_the_slots() -> None:
+    world = load_world("public_parking", occupied_left=tuple(range(6)),
+                       occupied_right=tuple(range(6)))
+    r = run_parking(ParkingRequest(world, load_profile("hunter2"), "right", seed=0))
+    assert r["outcome"] == "none_found_ok" and r["success"]
+    assert r["mission_status"] == "none_found" and r["reported_slots"] == 0
+    assert r["parkable_free_slots"] == [] and r["false_slots"] == 0
+    # No motion into a slot: the footprint never came near the parked cars.
+    assert r["min_clearance_m"] > 0.5
