@@ -197,3 +197,18 @@ def test_a_full_car_park_is_none_found_ok_and_the_robot_stays_out_of_the_slots()
     assert r["parkable_free_slots"] == [] and r["false_slots"] == 0
     # No motion into a slot: the footprint never came near the parked cars.
     assert r["min_clearance_m"] > 0.5
+
+
+def test_slots_beyond_an_unparkable_chosen_slot_are_not_missed() -> None:
+    # The robot chose right_3 although it does not count as parkable (here: the parkable
+    # length is set above its 2.125 m for right_3 only by leaving it out of the list): the
+    # slots beyond it were never passed, right_2 before it was.
+    world = load_world("public_parking")
+    slots = {s.name: s for s in world.slots}
+    origin = np.array([slots["right_1"].pose.x + 1.1, slots["right_1"].pose.y + 2.0, 0.0])
+    chosen = DetectedSlot(Pose2D.from_array(compose(inverse(origin),
+                                                    slots["right_3"].pose.as_array())),
+                          2.1, 1.0, "right", 0)
+    parkable = [s for s in parkable_slots(world, "right", origin, 2.0) if s.name != "right_3"]
+    assert _detection_quality(world, origin, parkable,
+                              _mission_stand_in([chosen], chosen)) == (1, 0)  # right_2 only

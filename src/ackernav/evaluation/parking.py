@@ -192,12 +192,14 @@ def _detection_quality(world: World, origin: NDArray[np.float64], parkable: list
         else:
             matched.add(s.name)
     chosen = mission.chosen
-    if chosen is None or mission.task.slot is not None:
-        limit = math.inf
-    else:
-        cs = _world_slot(world, origin, chosen)
-        limit = along.get(cs.name, math.inf) if cs is not None else math.inf
     if chosen is not None and mission.task.slot is not None:
         return 0, false      # a known slot: no search to judge
+    limit = math.inf
+    if chosen is not None:
+        # Along the row up to the scene slot the robot chose, parkable or not (a slot with a
+        # box in it, a false report): the slots beyond it were never passed.
+        cs = _world_slot(world, origin, chosen)
+        if cs is not None:
+            limit = float(relative(origin, cs.pose.as_array())[0])
     missed = sum(1 for s in parkable if along[s.name] < limit and s.name not in matched)
     return missed, false
