@@ -200,9 +200,8 @@ def test_a_full_car_park_is_none_found_ok_and_the_robot_stays_out_of_the_slots()
 
 
 def test_slots_beyond_an_unparkable_chosen_slot_are_not_missed() -> None:
-    # The robot chose right_3 although it does not count as parkable (here: the parkable
-    # length is set above its 2.125 m for right_3 only by leaving it out of the list): the
-    # slots beyond it were never passed, right_2 before it was.
+    # The robot chose right_3, which is not parkable (left out of the list, as a slot with a
+    # box in it is): right_4 and right_5 beyond it were never passed, right_2 before it was.
     world = load_world("public_parking")
     slots = {s.name: s for s in world.slots}
     origin = np.array([slots["right_1"].pose.x + 1.1, slots["right_1"].pose.y + 2.0, 0.0])
