@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 
 __all__ = ["append_jsonl", "atomic_path", "atomic_write_bytes", "atomic_write_text",
-           "json_default", "read_jsonl", "write_json"]
+           "json_default", "read_jsonl", "repair_jsonl", "write_json"]
 
 
 @contextlib.contextmanager
@@ -90,6 +90,27 @@ def append_jsonl(path: str | Path, record: Any) -> None:
         fh.write(dumps(record) + "\n")
         fh.flush()
         os.fsync(fh.fileno())
+
+
+def repair_jsonl(path: str | Path) -> int:
+    """Cut a torn last line (a write killed half-way: no final newline) off a JSON-lines
+    file, so the next append starts on a line of its own; returns the bytes removed."""
+    p = Path(path)
+    if not p.exists():
+        return 0
+    with p.open("rb+") as fh:
+        size = fh.seek(0, os.SEEK_END)
+        if size == 0:
+            return 0
+        fh.seek(size - 1)
+        if fh.read(1) == b"\n":
+            return 0
+        fh.seek(0)
+        keep = fh.read().rfind(b"\n") + 1
+        fh.truncate(keep)
+        fh.flush()
+        os.fsync(fh.fileno())
+    return size - keep
 
 
 def read_jsonl(path: str | Path) -> list[Any]:

@@ -79,3 +79,22 @@ def test_every_record_names_its_seed_a_failed_trial_too(tmp_path: Path) -> None:
     assert [r["seed"] for r in out] == ["a", 12]  # a trial's own seed wins over the spec's
     lines = read_jsonl(tmp_path / "results.jsonl")
     assert [r["seed"] for r in lines] == ["a", 12] and "error" in lines[1]
+
+
+def test_a_torn_last_line_is_cut_so_no_record_is_lost(tmp_path: Path) -> None:
+    path = tmp_path / "results.jsonl"
+    path.write_text('{"trial_id": 0, "value": 0}\n{"trial_id": 1, "va')   # killed mid-write
+    specs = [{"trial_id": i, "x": i} for i in range(3)]
+    run_batch(square, specs, tmp_path, workers=1, progress=False)
+    lines = path.read_text().splitlines()
+    assert len(lines) == 3 and all(line.startswith('{"') and line.endswith("}")
+                                   for line in lines)
+    assert sorted(r["trial_id"] for r in read_jsonl(path)) == [0, 1, 2]
+    calls: list[int] = []
+
+    def counted(spec: dict) -> dict:
+        calls.append(spec["trial_id"])
+        return square(spec)
+
+    run_batch(counted, specs, tmp_path, workers=1, progress=False)
+    assert calls == []          # nothing lost: the resumed folder has every trial

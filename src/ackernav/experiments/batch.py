@@ -16,7 +16,7 @@ from pathlib import Path
 from typing import Any
 
 from ackernav.errors import ConfigError
-from ackernav.io import append_jsonl, read_jsonl
+from ackernav.io import append_jsonl, read_jsonl, repair_jsonl
 from ackernav.progress import Progress
 
 __all__ = ["RESULTS_FILE", "run_batch"]
@@ -63,6 +63,9 @@ def run_batch(trial_fn: TrialFn, trial_specs: list[dict[str, Any]], out_dir: str
     _check_specs(trial_specs)
     path = Path(out_dir) / RESULTS_FILE
     Path(out_dir).mkdir(parents=True, exist_ok=True)
+    # A kill mid-write leaves a torn last line: cut it (its trial runs again), so the next
+    # record does not land on the same line and make both unreadable.
+    repair_jsonl(path)
     done = {r["trial_id"]: r for r in read_jsonl(path) if isinstance(r, dict) and
             "trial_id" in r}
     todo = [s for s in trial_specs if s["trial_id"] not in done]
