@@ -98,3 +98,11 @@ def test_a_torn_last_line_is_cut_so_no_record_is_lost(tmp_path: Path) -> None:
 
     run_batch(counted, specs, tmp_path, workers=1, progress=False)
     assert calls == []          # nothing lost: the resumed folder has every trial
+
+
+@pytest.mark.parametrize("workers", [0, -2])
+def test_no_workers_is_an_error_and_nothing_is_written(tmp_path: Path, workers: int) -> None:
+    with pytest.raises(ConfigError, match="--workers: must be a whole number >= 1"):
+        run_batch(square, [{"trial_id": 0, "x": 0}], tmp_path / "out", workers=workers,
+                  progress=False)
+    assert not (tmp_path / "out").exists()

@@ -60,6 +60,8 @@ def run_batch(trial_fn: TrialFn, trial_specs: list[dict[str, Any]], out_dir: str
     ``workers`` defaults to all cores; 1 runs in this process. Ctrl-C stops the workers and
     leaves a valid results file (each record is a whole, flushed line).
     """
+    if workers is not None and workers < 1:
+        raise ConfigError(f"--workers: must be a whole number >= 1 (processes), got {workers}")
     _check_specs(trial_specs)
     path = Path(out_dir) / RESULTS_FILE
     Path(out_dir).mkdir(parents=True, exist_ok=True)
