@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import re
 import types
 import typing
 from collections.abc import Mapping
@@ -29,7 +30,8 @@ import yaml
 
 from ackernav.errors import ConfigError
 
-__all__ = ["from_mapping", "load_yaml", "opt", "replace_checked", "to_mapping"]
+__all__ = ["StrictLoader", "from_mapping", "load_yaml", "opt", "parse_yaml", "read_text_file",
+           "replace_checked", "to_mapping"]
 
 T = TypeVar("T")
 _MISSING = dataclasses.MISSING
@@ -199,16 +201,66 @@ def replace_checked(record: T, source: str = "<override>", **changes: Any) -> T:
     return from_mapping(type(record), data, source=source)
 
 
-def load_yaml(path: str | Path) -> Any:
-    """Read a YAML file, turning I/O and syntax problems into :class:`ConfigError`."""
+_BaseLoader: Any = getattr(yaml, "CSafeLoader", yaml.SafeLoader)   # libyaml when present
+
+
+class StrictLoader(_BaseLoader):  # type: ignore[misc]
+    """YAML's safe loader (libyaml's C parser where installed) that refuses duplicate keys
+    and reads ``1e-3`` as a number (YAML 1.1 wants ``1.0e-3``)."""
+
+
+def _construct_mapping(loader: Any, node: Any, deep: bool = False) -> Any:
+    seen: dict[Any, int] = {}
+    for key_node, _ in node.value:
+        key = loader.construct_object(key_node, deep=deep)
+        line = key_node.start_mark.line + 1
+        if key in seen:
+            raise yaml.constructor.ConstructorError(
+                None, None, f"duplicate key {key!r} (lines {seen[key]} and {line})",
+                key_node.start_mark)
+        seen[key] = line
+    return loader.construct_mapping(node, deep=deep)
+
+
+StrictLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG,
+                             _construct_mapping)
+StrictLoader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"^[-+]?(?:[0-9][0-9_]*)(?:\.[0-9_]*)?[eE][-+]?[0-9]+$"),
+    list("-+0123456789"))
+
+
+def parse_yaml(text: str, where: str) -> Any:
+    """Parse YAML text strictly (see :class:`StrictLoader`); ConfigError naming ``where``."""
+    try:
+        return yaml.load(text, Loader=StrictLoader)
+    except yaml.MarkedYAMLError as exc:
+        mark = exc.problem_mark
+        at = "" if mark is None else f"line {mark.line + 1}, column {mark.column + 1}: "
+        what = " ".join(str(x) for x in (exc.context, exc.problem) if x)
+        raise ConfigError(f"{where}: not valid YAML: {at}{what}") from None
+    except yaml.YAMLError as exc:
+        flat = " ".join(str(exc).split())
+        raise ConfigError(f"{where}: not valid YAML ({flat})") from None
+
+
+def read_text_file(path: str | Path, what: str = "file") -> str:
+    """A UTF-8 text file's contents; ConfigError naming the file if it is missing, unreadable
+    or not UTF-8 text."""
     p = Path(path)
     try:
-        text = p.read_text(encoding="utf-8")
+        return p.read_text(encoding="utf-8")
     except FileNotFoundError:
-        raise ConfigError(f"{p}: file not found") from None
+        raise ConfigError(f"{p}: {what} not found") from None
+    except IsADirectoryError:
+        raise ConfigError(f"{p}: is a folder, expected a {what}") from None
+    except UnicodeDecodeError as exc:
+        raise ConfigError(f"{p}: not UTF-8 text (byte {exc.start}: {exc.reason}); save the "
+                          f"{what} as UTF-8") from None
     except OSError as exc:
         raise ConfigError(f"{p}: cannot read ({exc.strerror})") from None
-    try:
-        return yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        raise ConfigError(f"{p}: not valid YAML ({exc})") from None
+
+
+def load_yaml(path: str | Path) -> Any:
+    """Read a YAML file, turning I/O, encoding and syntax problems into :class:`ConfigError`."""
+    return parse_yaml(read_text_file(path), str(Path(path)))

@@ -65,8 +65,8 @@ def register(commands: Commands) -> None:
 
 def parse_params(items: list[str]) -> dict[str, Any]:
     """``KEY=VALUE`` strings to a mapping; values are read as YAML scalars."""
-    import yaml
 
+    from ackernav.config import parse_yaml
     from ackernav.errors import ConfigError
 
     out: dict[str, Any] = {}
@@ -74,10 +74,7 @@ def parse_params(items: list[str]) -> dict[str, Any]:
         key, sep, value = item.partition("=")
         if not sep or not key.strip():
             raise ConfigError(f"--set: expected KEY=VALUE, got {item!r}")
-        try:
-            out[key.strip()] = yaml.safe_load(value)
-        except yaml.YAMLError as exc:
-            raise ConfigError(f"--set {key}: cannot read value {value!r}: {exc}") from exc
+        out[key.strip()] = parse_yaml(value, f"--set {key.strip()}")
     return out
 
 

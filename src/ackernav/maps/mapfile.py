@@ -24,7 +24,6 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import yaml
 from numpy.typing import NDArray
 
 from ackernav.errors import ConfigError, DependencyMissingError
@@ -167,16 +166,12 @@ def _check_thresholds(occupied: float, free: float, where: str) -> None:
 
 
 def _read_yaml(path: Path) -> dict[str, Any]:
+    from ackernav.config import parse_yaml, read_text_file
+
     try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise MapFileError(f"{path}: map YAML not found") from None
-    except OSError as exc:
-        raise MapFileError(f"{path}: cannot read ({exc.strerror})") from None
-    try:
-        doc = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        raise MapFileError(f"{path}: not valid YAML ({exc})") from None
+        doc = parse_yaml(read_text_file(path, "map YAML"), str(path))
+    except ConfigError as exc:
+        raise MapFileError(str(exc)) from None
     if not isinstance(doc, dict):
         raise MapFileError(f"{path}: a map YAML must be a mapping")
     return doc
