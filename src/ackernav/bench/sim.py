@@ -9,6 +9,7 @@ import time
 from typing import Any
 
 from ackernav.bench._calib import calib_ms
+from ackernav.cli._common import positive_float
 
 __all__ = ["HELP", "NAME", "add_arguments", "run"]
 
@@ -19,7 +20,7 @@ HELP = "simulator real-time factor: vehicle, 40 Hz laser, contacts, a drive down
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Options of the benchmark."""
     parser.add_argument("--scene", default="public_parking")
-    parser.add_argument("--duration-s", type=float, default=20.0, help="simulated seconds")
+    parser.add_argument("--duration-s", type=positive_float, default=20.0, help="simulated seconds")
     parser.add_argument("--speed-mps", type=float, default=0.5)
     parser.add_argument("--control-hz", type=float, default=20.0)
     parser.add_argument("--physics-dt-s", type=float, default=0.01)

@@ -11,6 +11,8 @@ import time
 from pathlib import Path
 from typing import Any
 
+from ackernav.cli._common import non_negative_float, non_negative_int
+
 __all__ = ["HELP", "NAME", "add_arguments", "run"]
 
 NAME = "slam"
@@ -31,12 +33,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Options to run one log, a prefix, or skip parts."""
     parser.add_argument("--routes", default=_ROUTES,
                         help="comma list of SCENE:ROUTE mapping drives ('' for none)")
-    parser.add_argument("--sim-distance", type=float, default=0.0,
+    parser.add_argument("--sim-distance", type=non_negative_float, default=0.0,
                         help="fast: drive only the first M metres of each route (0: all)")
     parser.add_argument("--sim-noise", default="default", choices=("default", "none", "harsh"))
     parser.add_argument("--logs", default="intel,aces,fr079", help="comma list ('' for none)")
     parser.add_argument("--g2o", default="intel,MITb", help="comma list ('' for none)")
-    parser.add_argument("--scans", type=int, default=0, help="first N scans of each log")
+    parser.add_argument("--scans", type=non_negative_int, default=0,
+                        help="first N scans of each log")
     parser.add_argument("--seed", type=int, default=0, help="odometry noise seed")
     parser.add_argument("--data", default="",
                         help="folder of the SLAM data (default: slam/ of the datasets folder, "

@@ -8,7 +8,8 @@ from typing import Any
 
 from ackernav.io import dumps
 
-__all__ = ["Commands", "add_bag_topic_arguments", "emit"]
+__all__ = ["Commands", "add_bag_topic_arguments", "emit", "non_negative_float", "non_negative_int",
+           "positive_float"]
 
 
 class Commands:
@@ -64,3 +65,33 @@ def add_bag_topic_arguments(p: argparse.ArgumentParser, prefix: str = "") -> Non
     p.add_argument("--odom-frame", default="odom",
                    help=f"{prefix}tf parent frame of the odometry")
     p.add_argument("--base-frame", default="base_link", help=f"{prefix}tf child frame (the robot)")
+
+
+def non_negative_int(text: str) -> int:
+    """An argparse type: a whole number >= 0 (``0`` usually means "all")."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number >= 0, got {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"must be >= 0 (0: all), got {value}")
+    return value
+
+
+def non_negative_float(text: str) -> float:
+    """An argparse type: a finite number >= 0 (``0`` usually means "all")."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number >= 0, got {text!r}") from None
+    if not (value >= 0.0 and value != float("inf")):
+        raise argparse.ArgumentTypeError(f"must be a finite number >= 0, got {text}")
+    return value
+
+
+def positive_float(text: str) -> float:
+    """An argparse type: a finite number > 0."""
+    value = non_negative_float(text)
+    if value == 0.0:
+        raise argparse.ArgumentTypeError(f"must be > 0, got {text}")
+    return value

@@ -6,7 +6,7 @@ import argparse
 import sys
 import time
 
-from ackernav.cli._common import Commands, emit
+from ackernav.cli._common import Commands, emit, non_negative_int, positive_float
 
 __all__ = ["register"]
 
@@ -16,9 +16,10 @@ def register(commands: Commands) -> None:
     p = commands.command("monitor", "print the Hunter's CAN frames, decoded", group="can")
     p.add_argument("channel", help="CAN channel (can0; any name with --interface virtual)")
     p.add_argument("--interface", default="socketcan", choices=("socketcan", "virtual"))
-    p.add_argument("--duration", type=float, default=None,
+    p.add_argument("--duration", type=positive_float, default=None,
                    help="stop after this many seconds (default: until Ctrl-C)")
-    p.add_argument("--count", type=int, default=None, help="stop after this many frames")
+    p.add_argument("--count", type=non_negative_int, default=None,
+                   help="stop after this many frames")
     p.add_argument("--json", action="store_true",
                    help="one JSON line per frame on stdout, then the summary")
     p.set_defaults(func=_monitor)

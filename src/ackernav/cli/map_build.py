@@ -15,7 +15,7 @@ import sys
 import time
 from typing import Any
 
-from ackernav.cli._common import Commands, emit
+from ackernav.cli._common import Commands, emit, non_negative_float
 
 __all__ = ["register"]
 
@@ -39,7 +39,7 @@ def register(commands: Commands) -> None:
     p.add_argument("--noise", default="default", choices=("default", "none", "harsh"))
     p.add_argument("--seed", type=int, default=0, help="simulator seed")
     p.add_argument("--profile", default="hunter2", help="robot profile name or YAML file")
-    p.add_argument("--distance", type=float, default=0.0,
+    p.add_argument("--distance", type=non_negative_float, default=0.0,
                    help="stop after this many metres (0: the whole route)")
     p.add_argument("--picture", default="", help="also draw map, trajectory and truth to PNG")
     p.add_argument("--json", action="store_true", help="print one JSON line")

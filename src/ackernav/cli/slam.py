@@ -6,7 +6,13 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
-from ackernav.cli._common import Commands, add_bag_topic_arguments, emit
+from ackernav.cli._common import (
+    Commands,
+    add_bag_topic_arguments,
+    emit,
+    non_negative_float,
+    non_negative_int,
+)
 
 __all__ = ["register"]
 
@@ -17,7 +23,8 @@ def register(commands: Commands) -> None:
                          "ODOM)", group="slam")
     p.add_argument("file", help="CARMEN log (.log, .clf, optionally .gz)")
     p.add_argument("-o", "--output", required=True, help="map YAML to write (image beside it)")
-    p.add_argument("--scans", type=int, default=0, help="use only the first N scans (0: all)")
+    p.add_argument("--scans", type=non_negative_int, default=0,
+                   help="use only the first N scans (0: all)")
     p.add_argument("--picture", default="", help="also draw map, trajectory and loops to PNG")
     p.add_argument("--g2o", default="", help="also write the keyframe pose graph as g2o")
     p.add_argument("--json", action="store_true", help="print one JSON line")
@@ -26,8 +33,9 @@ def register(commands: Commands) -> None:
                          "(rosbag2 .mcap/.db3 or ROS 1 .bag)", group="slam")
     b.add_argument("file", help="bag file or rosbag2 folder")
     add_bag_topic_arguments(b)
-    b.add_argument("--start", type=float, default=0.0, help="skip the first S seconds")
-    b.add_argument("--duration", type=float, default=0.0, help="use S seconds (0: all)")
+    b.add_argument("--start", type=non_negative_float, default=0.0, help="skip the first S seconds")
+    b.add_argument("--duration", type=non_negative_float, default=0.0,
+                   help="use S seconds (0: all)")
     b.add_argument("-o", "--output", required=True, help="map YAML to write (image beside it)")
     b.add_argument("--picture", default="", help="also draw map, trajectory and loops to PNG")
     b.add_argument("--json", action="store_true", help="print one JSON line")
