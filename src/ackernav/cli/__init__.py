@@ -89,6 +89,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     except AckernavError as exc:
         print(f"ackernav: error: {exc}", file=sys.stderr)
         return 2
+    except (FileExistsError, IsADirectoryError, NotADirectoryError, PermissionError) as exc:
+        # An output path that names a file where a folder is needed (or the reverse), or a
+        # folder the user cannot write: say which, without a traceback.
+        where = exc.filename if exc.filename is not None else "output"
+        print(f"ackernav: error: {where}: {exc.strerror or exc}; choose another path "
+              "with -o", file=sys.stderr)
+        return 2
     except KeyboardInterrupt:
         print("ackernav: interrupted; output written so far is kept", file=sys.stderr)
         return 130
