@@ -153,14 +153,20 @@ def _mission_stand_in(reported: list[DetectedSlot], chosen: DetectedSlot | None,
                            task=SimpleNamespace(slot=slot))
 
 
-def test_missed_counts_free_slots_from_the_start_to_the_chosen_one() -> None:
+def _search_past_right_1() -> tuple[Any, dict[str, Any], NDArray[np.float64], DetectedSlot]:
+    """public_parking, a search that starts 1.1 m past right_1's centre (right_0 and right_1
+    lie behind it) and chose right_3: (world, slots by name, origin, the choice)."""
     world = load_world("public_parking")
     slots = {s.name: s for s in world.slots}
-    # The search starts 1.1 m past right_1's centre: right_0 and right_1 lie behind it.
     origin = np.array([slots["right_1"].pose.x + 1.1, slots["right_1"].pose.y + 2.0, 0.0])
     chosen = DetectedSlot(Pose2D.from_array(compose(inverse(origin),
                                                     slots["right_3"].pose.as_array())),
                           2.1, 1.0, "right", 0)
+    return world, slots, origin, chosen
+
+
+def test_missed_counts_free_slots_from_the_start_to_the_chosen_one() -> None:
+    world, slots, origin, chosen = _search_past_right_1()
     parkable = parkable_slots(world, "right", origin, 2.0)
     assert [s.name for s in parkable] == ["right_2", "right_3", "right_4", "right_5"]
     assert _detection_quality(world, origin, parkable,
@@ -202,12 +208,7 @@ def test_a_full_car_park_is_none_found_ok_and_the_robot_stays_out_of_the_slots()
 def test_slots_beyond_an_unparkable_chosen_slot_are_not_missed() -> None:
     # The robot chose right_3, which is not parkable (left out of the list, as a slot with a
     # box in it is): right_4 and right_5 beyond it were never passed, right_2 before it was.
-    world = load_world("public_parking")
-    slots = {s.name: s for s in world.slots}
-    origin = np.array([slots["right_1"].pose.x + 1.1, slots["right_1"].pose.y + 2.0, 0.0])
-    chosen = DetectedSlot(Pose2D.from_array(compose(inverse(origin),
-                                                    slots["right_3"].pose.as_array())),
-                          2.1, 1.0, "right", 0)
+    world, _, origin, chosen = _search_past_right_1()
     parkable = [s for s in parkable_slots(world, "right", origin, 2.0) if s.name != "right_3"]
     assert _detection_quality(world, origin, parkable,
                               _mission_stand_in([chosen], chosen)) == (1, 0)  # right_2 only

@@ -8,7 +8,7 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 
 import numpy as np
 from numpy.typing import NDArray
@@ -99,9 +99,11 @@ class _Drive:
         m = self.profile.laser_mount
         self.mission = MappingMission((m.x_m, m.y_m, m.yaw_rad), o, route,
                                       self.profile.wheelbase_m, nominal)
-        # A keyboard session has no time limit (a day of robot time).
+        # A keyboard session has no time limit of its own (a day of robot time).
+        limit = self.mission.time_limit_s
         self.runner = Runner(self.robot, self.mission,
-                             RunOptions(dt_s=o.control_dt_s, max_time_s=86400.0),
+                             RunOptions(dt_s=o.control_dt_s,
+                                        max_time_s=86400.0 if limit is None else limit),
                              initial_observation=first, observers=[self.log])
         self.t0 = time.perf_counter()
         self.runner.start()
@@ -136,9 +138,6 @@ def run_mapping(world: World, route_name: str, seed: int = 0, noise: str = "defa
     d = _Drive(world, seed, noise, profile, o, None, route_name)
     f = d.mission.follower
     assert f is not None
-    goal_len = f.length_m if o.max_distance_m <= 0 else min(o.max_distance_m, f.length_m)
-    d.runner.options = replace(d.runner.options, max_time_s=o.max_time_factor * goal_len
-                               / o.follower.speed_mps + 5.0)
     try:
         while d.runner.step():
             if on_step is not None:

@@ -193,7 +193,7 @@ def judge_navigation(req: NavigationRequest, mission: NavigateMission, log: Trut
         "localization_rms_m": _rms(truth_err), "localization_max_m": _max(truth_err),
         "navigation_pose_rms_m": _rms(nav_err), "navigation_pose_max_m": _max(nav_err),
         "steer_reversals": rev, "steer_reversals_per_10m": 10.0 * rev / max(dist, 1e-9),
-        "min_clearance_m": log.min_clearance_m(),
+        "min_clearance_m": log.min_clearance_m(true),
         "min_agent_distance_m": log.min_agent_distance_m,
     }
 

@@ -80,10 +80,12 @@ def slot_offsets(slot: Slot, footprint: Footprint, pose: Pose2D) -> tuple[float,
 def classify(world: World, footprint: Footprint, final_pose: Pose2D,
              contacts: Sequence[ContactRecord], detected: bool, slot: Slot | None = None,
              bounds: OutcomeBounds | None = None, *, parkable_exists: bool = True,
-             finished: bool = True) -> ParkingOutcome:
+             finished: bool = True, searched_to_end: bool = True) -> ParkingOutcome:
     """Classify a trial from the truth: final pose, contacts, whether a slot was reported,
-    whether a parkable free slot existed, and whether the manoeuvre finished (False: it or
-    the mission gave up). ``slot`` defaults to the slot nearest the final footprint centre."""
+    whether a parkable free slot existed, whether the manoeuvre finished (False: it or the
+    mission gave up) and whether the search drove the aisle to its end (False: it gave up,
+    so finding nothing is not ``none_found_ok``). ``slot`` defaults to the slot nearest the
+    final footprint centre."""
     b = bounds or OutcomeBounds()
     centre = footprint.center_at(final_pose.as_array())
     if slot is None and world.slots:
@@ -101,7 +103,9 @@ def classify(world: World, footprint: Footprint, final_pose: Pose2D,
     if contacts:
         return out("contact", contact_side(contacts[0].kind))
     if not detected:
-        return out("not_detected" if parkable_exists else "none_found_ok")
+        if parkable_exists:
+            return out("not_detected")
+        return out("none_found_ok" if searched_to_end else "aborted")
     if not finished:
         return out("aborted")
     if slot is None or not slot.polygon().buffer(1e-9).contains(poly):

@@ -17,7 +17,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ackernav.errors import ConfigError
-from ackernav.evaluation.outcome import ContactRecord, classify
+from ackernav.evaluation.outcome import SUCCESS_CLASSES, ContactRecord, classify
 from ackernav.evaluation.run_folder import write_run
 from ackernav.evaluation.truth import TruthLog
 from ackernav.geometry.se2 import Pose2D, compose, relative
@@ -116,19 +116,19 @@ def judge_parking(req: ParkingRequest, mission: ParkMission, log: TruthLog,
     finished = mission.status == "succeeded"
     contacts = [ContactRecord(c.obstacle, c.kind) for c in log.contacts]
     outcome = classify(w, prof.footprint, log.final_pose, contacts, chosen is not None,
-                       true_slot, parkable_exists=bool(parkable), finished=finished)
+                       true_slot, parkable_exists=bool(parkable), finished=finished,
+                       searched_to_end=mission.status == "none_found")
     cls = outcome.outcome
-    if cls == "none_found_ok" and mission.status != "none_found":
-        cls = "aborted"   # nothing to find, but the search itself failed
     missed, false = _detection_quality(w, origin, parkable, mission)
     i0 = mission.handover_tick if mission.handover_tick is not None else len(log.speeds)
-    man_poses = log.true_poses[i0:]
+    true = log.true_poses
+    man_poses = true[i0:]
     rep = mission.report()
     return {
         **rep,
-        "outcome": cls, "completed": outcome.completed and cls == outcome.outcome,
-        "success": cls in ("none_found_ok", "correct"),
-        "failure_reason": ("" if cls in ("correct", "none_found_ok") else
+        "outcome": cls, "completed": outcome.completed,
+        "success": cls in SUCCESS_CLASSES,
+        "failure_reason": ("" if cls in SUCCESS_CLASSES else
                            mission.reason or end_reason),
         "contact_side": outcome.contact_side, "contacts": log.contact_records(),
         "slot": outcome.slot,
@@ -138,7 +138,7 @@ def judge_parking(req: ParkingRequest, mission: ParkMission, log: TruthLog,
         "lateral_offset_m": outcome.lateral_offset_m,
         "longitudinal_offset_m": outcome.longitudinal_offset_m,
         "final_clearance_m": outcome.min_clearance_m,
-        "min_clearance_m": log.min_clearance_m(),
+        "min_clearance_m": log.min_clearance_m(true),
         "min_agent_distance_m": log.min_agent_distance_m,
         "missed_slots": missed, "false_slots": false,
         "actual_start": [log.start.x, log.start.y, log.start.yaw],

@@ -21,7 +21,7 @@ from ackernav.evaluation.truth import TruthLog
 from ackernav.geometry.se2 import relative
 from ackernav.missions.common import load_static_map
 from ackernav.missions.metrics import path_length
-from ackernav.missions.runner import RunOptions, SinkObserver, run_mission
+from ackernav.missions.runner import RunOptions, run_mission
 from ackernav.missions.unpark import UnparkMission
 from ackernav.robot.profile import RobotProfile
 from ackernav.sim import SimOptions, Simulator
@@ -116,14 +116,12 @@ def run_unpark(world: Any, profile: RobotProfile, side: str, *, slot_name: str |
     robot = SimRobot(Simulator(world, profile, SimOptions(noise=noise)))
     first = robot.reset(seed, start=mission.start_pose, perturb_start=False)
     log = TruthLog(robot, world, profile, first)
-    observers: list[Any] = [log]
-    if sink is not None:
-        observers.append(SinkObserver(sink, mission))
     result = run_mission(robot, mission, RunOptions(max_time_s=max_time_s),
-                         initial_observation=first, observers=observers)
+                         initial_observation=first, observers=[log], sink=sink)
     status = ("contact" if log.contacts else "done" if mission.status == "succeeded"
               else "timeout")
     final = log.final_pose.as_array()
+    true = log.true_poses
     slot_pose = np.array([x, y, yaw])
     front = _front_reach(world, slot_pose, length, depth)   # the truth
     corners = profile.footprint.corners_at(final)
@@ -139,9 +137,9 @@ def run_unpark(world: Any, profile: RobotProfile, side: str, *, slot_name: str |
         "heading_error_deg": head, "front_clearance_m": clear_m,
         "lateral_from_row_m": float(relative(slot_pose, final)[1] - front),
         "row_front_m": front - depth / 2,
-        "min_clearance_m": log.min_clearance_m(),
+        "min_clearance_m": log.min_clearance_m(true),
         "min_agent_distance_m": log.min_agent_distance_m,
-        "time_s": result.time_s, "path_m": path_length(log.true_poses),
+        "time_s": result.time_s, "path_m": path_length(true),
         "wall_s": result.wall_s,
         "realtime_factor": result.time_s / result.wall_s if result.wall_s > 0 else None,
     }

@@ -79,7 +79,7 @@ class NavigateMission:
         #: (tick index, path) each time the navigator's path changed.
         self.paths: list[tuple[int, PlanPath]] = []
         self._xte: list[float] = []
-        self._legs_planned = -1
+        self._goals_left_planned = -1   # the navigator's goals left at the last leg's plan
         self.planned_length_m = 0.0
 
     @property
@@ -128,9 +128,9 @@ class NavigateMission:
             return
         if not self.paths or self.paths[-1][1] is not nav.path:
             self.paths.append((tick, nav.path))
-        legs = sum(1 for e in nav.events if e.kind == "goal_reached")
-        if legs > self._legs_planned:   # the first plan of each leg: the route's length
-            self._legs_planned = legs
+        left = len(nav.goals)       # one fewer each time a waypoint is reached
+        if left != self._goals_left_planned:   # the first plan of each leg: the route's length
+            self._goals_left_planned = left
             self.planned_length_m += float(nav.path.length_m)
         if nav.status == "active":
             self._xte.append(cross_track_error(self.pose[:2], nav.path.poses[:, :2]))
@@ -206,20 +206,15 @@ def run_navigate(robot: Robot, world_or_map: World | OccupancyGrid | str | Path,
     """Build the go-to-goal mission and run it with the one loop; returns both.
     ``observer_factory(mission)`` adds observers that need the mission (an evaluator's time
     budget)."""
-    from ackernav.missions.runner import SinkObserver
-
     grid = load_static_map(world_or_map, options.map_resolution_m)
     mission = build_navigate_mission(grid, robot, options, goal, initial_pose, waypoints,
                                      seed, truth)
     obs_list: list[StepObserver] = list(observers)
     if observer_factory is not None:
         obs_list.extend(observer_factory(mission))
-    if sink is not None:
-        sink.static_tf(robot.profile)
-        obs_list.append(SinkObserver(sink, mission))
     run = RunOptions(dt_s=mission.dt_s, max_time_s=max_time_s, scan_timeout_s=scan_timeout_s)
     result = run_mission(robot, mission, run, initial_observation=initial_observation,
-                         observers=obs_list, on_tick=pose_hook(mission, on_tick))
+                         observers=obs_list, on_tick=pose_hook(mission, on_tick), sink=sink)
     return mission, result
 
 

@@ -93,6 +93,16 @@ class MappingMission(MissionState):
 
 
     @property
+    def time_limit_s(self) -> float | None:
+        """How long a route drive may take (``max_time_factor`` x the route's time at the
+        follower's speed, plus 5 s); None for a drive by the caller's commands."""
+        f, o = self.follower, self.options
+        if f is None:
+            return None
+        length = f.length_m if o.max_distance_m <= 0 else min(o.max_distance_m, f.length_m)
+        return o.max_time_factor * length / o.follower.speed_mps + 5.0
+
+    @property
     def here(self) -> FloatArray:
         """The latest SLAM pose moved on by odometry since that scan (odom frame of the first
         pose)."""

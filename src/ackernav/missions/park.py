@@ -419,15 +419,9 @@ def run_park(robot: Robot, mission: ParkMission, *, max_time_s: float,
              scan_timeout_s: float = 2.0, on_tick: TickHook | None = None,
              observers: Sequence[StepObserver] = ()) -> RunResult:
     """Run the parking mission with the one loop (recording into ``sink`` if given)."""
-    from ackernav.missions.runner import SinkObserver
-
-    obs_list = list(observers)
-    if sink is not None:
-        sink.static_tf(robot.profile)
-        obs_list.append(SinkObserver(sink, mission))
     run = RunOptions(dt_s=mission.dt_s, max_time_s=max_time_s, scan_timeout_s=scan_timeout_s)
     return run_mission(robot, mission, run, initial_observation=initial_observation,
-                       observers=obs_list, on_tick=on_tick)
+                       observers=observers, on_tick=on_tick, sink=sink)
 
 
 def park_on_robot(robot: Robot, grid: OccupancyGrid, task: ParkingTask, *,

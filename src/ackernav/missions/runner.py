@@ -178,11 +178,14 @@ class Runner:
     def __init__(self, robot: Robot, mission: Mission, options: RunOptions | None = None, *,
                  initial_observation: Observation | None = None,
                  observers: Sequence[StepObserver] = (),
-                 on_tick: TickHook | None = None) -> None:
+                 on_tick: TickHook | None = None, sink: Any = None) -> None:
         self.robot, self.mission = robot, mission
         self.options = options or RunOptions()
         _check(self.options)
         self.observers = list(observers)
+        if sink is not None:      # a RunSink records every step through the mission
+            sink.static_tf(robot.profile)
+            self.observers.append(SinkObserver(sink, mission))
         self.on_tick = on_tick
         self.obs = initial_observation
         self.ticks = 0
@@ -251,13 +254,14 @@ class Runner:
 def run_mission(robot: Robot, mission: Mission, options: RunOptions | None = None, *,
                 initial_observation: Observation | None = None,
                 observers: Sequence[StepObserver] = (),
-                on_tick: TickHook | None = None) -> RunResult:
+                on_tick: TickHook | None = None, sink: Any = None) -> RunResult:
     """Tick ``mission`` on ``robot`` until it is done, an observer ends the run, or
     ``max_time_s`` of robot time passed. ``initial_observation`` is the robot's newest one
     (default: a zero-length step with a zero command); ``on_tick(t, obs, cmd)`` sees each
-    command before it is sent. The robot is stopped at the end, also on errors."""
+    command before it is sent; ``sink`` (a RunSink) records every step through
+    ``mission.record``. The robot is stopped at the end, also on errors."""
     runner = Runner(robot, mission, options, initial_observation=initial_observation,
-                    observers=observers, on_tick=on_tick)
+                    observers=observers, on_tick=on_tick, sink=sink)
     try:
         runner.start()
         while runner.step():

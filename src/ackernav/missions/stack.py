@@ -81,14 +81,14 @@ class PoseSourceAdapter:
                  mount: NDArray[np.float64], rng: np.random.Generator,
                  amcl: Mapping[str, Any] | None = None,
                  truth: Callable[[], Pose2D] | None = None,
-                 initial_sigma: tuple[float, float, float] = (0.2, 0.2, math.radians(5.0))
-                 ) -> None:
+                 initial_sigma: tuple[float, float, float] | None = None) -> None:
         from ackernav.config import from_mapping
         from ackernav.localization.options import AmclOptions
         from ackernav.localization.pose_source import make_pose_source
 
         self.name = name
-        cov = np.diag(np.square(initial_sigma))
+        sigma = StackOptions().initial_pose_sigma if initial_sigma is None else initial_sigma
+        cov = np.diag(np.square(sigma))
         options = from_mapping(AmclOptions, {"robot_model_type": "ackermann", **(amcl or {})},
                                source="stack", section="amcl_overrides")
         self._source = make_pose_source(name, truth=truth, grid=grid,

@@ -246,6 +246,24 @@ def scan_ranges(poses: F64, beam_cs: F64, lp: F64, segs: F64, circles: F64, agen
 
 
 @njit(cache=True)
+def _footprint_cells(x: float, y: float, c: float, s: float, fp: F64, gp: F64,
+                     margin: float) -> tuple[int, int, int, int]:
+    """(ix0, ix1, iy0, iy1): the grid cells the footprint's bounding box at (x, y, cos,
+    sin), grown by ``margin`` metres, covers (clamped to the grid)."""
+    rear, front, hw = fp[0], fp[1], fp[2]
+    xa, xb, ya, yb = np.inf, -np.inf, np.inf, -np.inf
+    for lx, ly in ((-rear, -hw), (front, -hw), (front, hw), (-rear, hw)):
+        wx, wy = x + c * lx - s * ly, y + s * lx + c * ly
+        xa, xb, ya, yb = min(xa, wx), max(xb, wx), min(ya, wy), max(yb, wy)
+    nx, ny, cell = int(gp[3]), int(gp[4]), gp[2]
+    ix0 = min(max(int(math.floor((xa - margin - gp[0]) / cell)), 0), nx - 1)
+    ix1 = min(max(int(math.floor((xb + margin - gp[0]) / cell)), 0), nx - 1)
+    iy0 = min(max(int(math.floor((ya - margin - gp[1]) / cell)), 0), ny - 1)
+    iy1 = min(max(int(math.floor((yb + margin - gp[1]) / cell)), 0), ny - 1)
+    return ix0, ix1, iy0, iy1
+
+
+@njit(cache=True)
 def footprint_hits(pose: F64, fp: F64, segs: F64, circles: F64, agents: F64,
                    cell_start: I64, cell_items: I64, gp: F64, hits: I64) -> int:
     """Items touching the rectangle ``fp = (rear, front, half_width)`` at base_link ``pose``.
@@ -257,15 +275,8 @@ def footprint_hits(pose: F64, fp: F64, segs: F64, circles: F64, agents: F64,
     x, y = pose[0], pose[1]
     rear, front, hw = fp[0], fp[1], fp[2]
     ns, nc = segs.shape[0], circles.shape[0]
-    xa, xb, ya, yb = np.inf, -np.inf, np.inf, -np.inf
-    for lx, ly in ((-rear, -hw), (front, -hw), (front, hw), (-rear, hw)):
-        wx, wy = x + c * lx - s * ly, y + s * lx + c * ly
-        xa, xb, ya, yb = min(xa, wx), max(xb, wx), min(ya, wy), max(yb, wy)
-    nx, ny, cell = int(gp[3]), int(gp[4]), gp[2]
-    ix0 = min(max(int(math.floor((xa - gp[0]) / cell)), 0), nx - 1)
-    ix1 = min(max(int(math.floor((xb - gp[0]) / cell)), 0), nx - 1)
-    iy0 = min(max(int(math.floor((ya - gp[1]) / cell)), 0), ny - 1)
-    iy1 = min(max(int(math.floor((yb - gp[1]) / cell)), 0), ny - 1)
+    nx = int(gp[3])
+    ix0, ix1, iy0, iy1 = _footprint_cells(x, y, c, s, fp, gp, 0.0)
     n = 0
     for iy in range(iy0, iy1 + 1):
         for ix in range(ix0, ix1 + 1):
@@ -523,15 +534,8 @@ def sweep_hits(pose: F64, motion: F64, fp: F64, segs: F64, circles: F64, agents0
     c, s = math.cos(pose[2]), math.sin(pose[2])
     x, y = pose[0], pose[1]
     ns, nc = segs.shape[0], circles.shape[0]
-    xa, xb, ya, yb = np.inf, -np.inf, np.inf, -np.inf
-    for lx, ly in ((-rear, -hw), (front, -hw), (front, hw), (-rear, hw)):
-        wx, wy = x + c * lx - s * ly, y + s * lx + c * ly
-        xa, xb, ya, yb = min(xa, wx), max(xb, wx), min(ya, wy), max(yb, wy)
-    nx, ny, cell = int(gp[3]), int(gp[4]), gp[2]
-    ix0 = min(max(int(math.floor((xa - reach - gp[0]) / cell)), 0), nx - 1)
-    ix1 = min(max(int(math.floor((xb + reach - gp[0]) / cell)), 0), nx - 1)
-    iy0 = min(max(int(math.floor((ya - reach - gp[1]) / cell)), 0), ny - 1)
-    iy1 = min(max(int(math.floor((yb + reach - gp[1]) / cell)), 0), ny - 1)
+    nx = int(gp[3])
+    ix0, ix1, iy0, iy1 = _footprint_cells(x, y, c, s, fp, gp, reach)
     n = 0
     for iy in range(iy0, iy1 + 1):
         for ix in range(ix0, ix1 + 1):
