@@ -129,7 +129,9 @@ class NavigateMission:
         if not self.paths or self.paths[-1][1] is not nav.path:
             self.paths.append((tick, nav.path))
         left = len(nav.goals)       # one fewer each time a waypoint is reached
-        if left != self._goals_left_planned:   # the first plan of each leg: the route's length
+        # The first plan of each leg adds to the route's length (not the last leg's path
+        # again once the goal is reached: the navigator keeps it).
+        if nav.status == "active" and left != self._goals_left_planned:
             self._goals_left_planned = left
             self.planned_length_m += float(nav.path.length_m)
         if nav.status == "active":
