@@ -105,8 +105,41 @@ def test_an_observer_ends_the_run_after_the_step() -> None:
     r = run_mission(robot, CountMission(stop_at=100), RunOptions(dt_s=0.1),
                     observers=[halt])
     assert r.end_reason == "contact with wall" and r.ticks == 3
-    assert halt.seen == pytest.approx([0.1, 0.2, 0.3])
-    assert robot.stops == 1
+    # Three mission steps, then one braking step (the fake stops at once) the observer sees.
+    assert halt.seen == pytest.approx([0.1, 0.2, 0.3, 0.4])
+    assert robot.sent[-1] == 0.0 and robot.stops == 1
+
+
+class CoastingRobot(FakeRobot):
+    """Speed follows the command by at most ``decel`` m/s per step."""
+
+    def __init__(self, decel: float) -> None:
+        super().__init__()
+        self.v, self.decel = 0.0, decel
+
+    def step(self, command: Twist | SteerCommand, duration_s: float) -> Observation:
+        dv = command.v_mps - self.v
+        self.v += max(-self.decel, min(self.decel, dv))
+        return super().step(Twist(self.v, 0.0), duration_s)
+
+
+def test_every_ending_brakes_to_a_standstill_within_the_brake_time() -> None:
+    robot = CoastingRobot(decel=0.25)
+    runner = Runner(robot, CountMission(stop_at=8), RunOptions(dt_s=0.1))
+    runner.start()
+    while runner.step():
+        pass
+    runner.close()
+    # 1.0 m/s at the end, 0.25 m/s less per zero command: four braking steps.
+    assert robot.sent[-4:] == pytest.approx([0.75, 0.5, 0.25, 0.0])
+    assert runner.brake_time_s == pytest.approx(0.4) and runner.ticks == 8
+    capped = CoastingRobot(decel=0.01)
+    r = Runner(capped, CountMission(stop_at=8), RunOptions(dt_s=0.1, brake_s=0.5))
+    r.start()
+    while r.step():
+        pass
+    r.close()
+    assert r.brake_time_s == pytest.approx(0.5) and capped.stops == 1
 
 
 def test_on_tick_sees_each_command_before_it_is_sent() -> None:
@@ -116,21 +149,22 @@ def test_on_tick_sees_each_command_before_it_is_sent() -> None:
                 on_tick=lambda t, obs, cmd: seen.append((t, cmd.v_mps, len(robot.sent))))
     # The first robot.step is the zero-length first observation; each command follows.
     assert [s[2] for s in seen] == [1, 2, 3]
-    assert robot.sent == [0.0, 1.0, 1.0, 1.0]
+    assert robot.sent == [0.0, 1.0, 1.0, 1.0, 0.0]  # then one braking step
 
 
 def test_the_robot_is_stopped_when_the_mission_raises() -> None:
     robot = FakeRobot()
     with pytest.raises(RuntimeError, match="boom"):
         run_mission(robot, CountMission(stop_at=10, fail_at=4), RunOptions(dt_s=0.1))
-    assert robot.stops == 1
+    assert robot.stops == 1 and robot.sent[-1] == 0.0   # braked, then stopped
 
 
 def test_a_silent_laser_is_an_error_unless_the_mission_needs_none() -> None:
     robot = FakeRobot(scans=False)
     with pytest.raises(NoScansError, match=r"no laser scan for 0\.5 s"):
         run_mission(robot, CountMission(stop_at=100), RunOptions(dt_s=0.1, scan_timeout_s=0.5))
-    assert robot.stops == 1 and len(robot.sent) == 7    # first observation + 6 ticks
+    # first observation + 6 ticks, then one braking step
+    assert robot.stops == 1 and len(robot.sent) == 8 and robot.sent[-1] == 0.0
     r = run_mission(FakeRobot(scans=False), CountMission(stop_at=20),
                     RunOptions(dt_s=0.1, needs_scans=False))
     assert r.end_reason == "mission done"

@@ -129,6 +129,10 @@ class RunOptions:
     max_time_s: float = opt(300.0, gt=0.0, doc="the run ends after this much robot time")
     scan_timeout_s: float = opt(2.0, gt=0.0, doc="no scan for this long: NoScansError")
     needs_scans: bool = opt(True, doc="missions without a laser (a scripted drive) say False")
+    brake_s: float = opt(3.0, ge=0.0, le=30.0,
+                         doc="at the end, zero commands are sent for up to this long, until "
+                             "the odometry reports a standstill")
+    standstill_mps: float = opt(0.01, gt=0.0, le=1.0)
 
 
 @dataclass(frozen=True)
@@ -195,6 +199,8 @@ class Runner:
         self._last_scan_t = 0.0
         self._t_wall = time.perf_counter()
         self._started = False
+        self.brake_time_s = 0.0
+        self.brake_error = ""
 
     def start(self) -> None:
         """Take the first observation (unless given) and start the mission."""
@@ -242,8 +248,28 @@ class Runner:
         return True
 
     def close(self) -> None:
-        """Stop the robot."""
-        self.robot.stop()
+        """Brake to a standstill, however the run ended: zero commands, one control period
+        each, until the odometry stands or ``brake_s`` passed (the observers see these steps,
+        so a contact while braking still counts; ``time_s`` stays the mission's and
+        ``brake_time_s`` says how long braking took), then the robot's own stop."""
+        o = self.options
+        try:
+            if self._started and self.obs is not None:
+                braked = 0.0
+                zero = Twist(0.0, 0.0)
+                while (abs(self.obs.odom.v_mps) > o.standstill_mps
+                       and braked < o.brake_s - 1e-9):
+                    try:
+                        self.obs = self.robot.step(zero, o.dt_s)
+                    except Exception as exc:  # the robot's own stop below still runs
+                        self.brake_error = f"{type(exc).__name__}: {exc}"
+                        break
+                    braked += o.dt_s
+                    for ob in self.observers:
+                        ob.observe(self.time_s + braked, self.obs, zero)
+                self.brake_time_s = braked
+        finally:
+            self.robot.stop()
 
     def result(self) -> RunResult:
         """How the run went so far."""
