@@ -24,6 +24,26 @@ def _common(p: argparse.ArgumentParser, output: str, trials: int, per: str) -> N
     p.add_argument("--json", action="store_true", help="print one JSON line")
 
 
+def add_world_arguments(p: argparse.ArgumentParser) -> None:
+    """--map-source, --map-seed, --variants and --agents-yield: the world the robot meets."""
+    from ackernav.evaluation.map_source import MAP_SOURCES
+    from ackernav.experiments.avoidance import DEFAULT_VARIANTS
+    from ackernav.experiments.variants import VARIANTS
+
+    p.add_argument("--map-source", default="slam", choices=MAP_SOURCES,
+                   help="the robot's map: the exact raster, the map our SLAM builds from a "
+                        "mapping drive (default; cached in the run folder), or a stale map "
+                        "of the scene before seeded changes")
+    p.add_argument("--map-seed", type=int, default=0,
+                   help="seed of the mapping drive / the stale changes (default 0)")
+    p.add_argument("--variants", default=",".join(DEFAULT_VARIANTS),
+                   help=f"comma-separated, of {', '.join(VARIANTS)} (default: "
+                        f"{','.join(DEFAULT_VARIANTS)}): objects placed after mapping, "
+                        "walkers who do not wait, a closed route")
+    p.add_argument("--agents-yield", action="store_true",
+                   help="pedestrians wait for the robot (default: they keep walking)")
+
+
 def register(commands: Commands) -> None:
     """Add ``experiments avoidance`` and ``experiments lab``."""
     from ackernav.experiments.avoidance import DEFAULT_TRIALS
@@ -35,6 +55,7 @@ def register(commands: Commands) -> None:
     p.add_argument("--controller", default="both",
                    help="rpp | mppi | both (rpp_thesis always runs as the baseline)")
     p.add_argument("--routes", default="", help="comma-separated subset of route1..route4")
+    add_world_arguments(p)
     p.set_defaults(func=_avoidance)
     q = commands.command("lab", "lab 2.3.6: room -> door -> corridor -> other room",
                          group="experiments")
@@ -53,7 +74,10 @@ def _avoidance(args: argparse.Namespace) -> int:
     summary = run_avoidance(args.output, trials=args.trials, seeds=args.seeds,
                             controller=args.controller,
                             pose_source=args.pose_source, noise=args.noise,
-                            workers=args.workers, routes=routes, max_time_s=args.max_time_s)
+                            workers=args.workers, routes=routes, max_time_s=args.max_time_s,
+                            variants=[v for v in args.variants.split(",") if v],
+                            map_source=args.map_source, map_seed=args.map_seed,
+                            agents_yield=args.agents_yield)
     write_json(f"{args.output}/summary.json", summary)
     emit(summary, args.json, format_avoidance(summary))
     return 0
@@ -75,8 +99,8 @@ def _lab(args: argparse.Namespace) -> int:
     lines = [f"lab_236 lab_route: reached {'-' if rate is None else f'{rate:.2f}'}, "
              f"collisions {summary['collision_count']} ({summary['trials']} trials, "
              f"{seeds_text(summary['seeds'])}, pose source {summary['pose_source']})",
-             "  controller  clean recovered failed /n   coll  time_s  path_m  xte_m  rev/10m "
-             "clear_m"]
+             "  controller  clean  stop recovered blocked failed /n   coll  time_s  path_m "
+             "xte_true rev/10m clear_m"]
     lines += [format_block(n, b) for n, b in summary["controllers"].items()]
     emit(summary, args.json, "\n".join(lines))
     return 0

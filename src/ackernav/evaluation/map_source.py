@@ -215,8 +215,8 @@ def _slam_map(world: World, req: MapRequest, profile: RobotProfile,
     path = cache / f"{world.name}-{key}.yaml"
     meta_path = path.with_suffix(".json")
     if path.exists() and meta_path.exists():
-        return load_map(path), {**json.loads(meta_path.read_text(encoding="utf-8")), "map_cache": str(path),
-                                "map_cached": True}
+        meta = json.loads(meta_path.read_text(encoding="utf-8"))
+        return load_map(path), {**meta, "map_cache": str(path), "map_cached": True}
     from ackernav.evaluation.mapping import run_mapping
     from ackernav.missions.mapping import MappingOptions
 

@@ -4,12 +4,19 @@
 ``SimRobot`` and the go-to-goal mission (the same mission :func:`ackernav.missions.goto.drive`
 runs on a robot), runs them with the one loop, and classifies the trial with the outcome
 classes of CONVENTIONS (docs/outcomes.md) on the TRUE final pose: ``reached_clean``,
-``reached_after_stop``, ``reached_after_recovery``, ``failed``. The mission's own status is
-reported beside it (``mission_status``).
+``reached_after_stop``, ``reached_after_recovery``, ``blocked`` (the robot stopped with no
+contact and reported the route blocked, and the evaluator confirms that no way is left on the
+exact world), ``failed``. The mission's own status is reported beside it
+(``mission_status``).
+
+The world the robot drives in is the scene plus ``objects`` placed after mapping and
+``extra_agents`` (pedestrians); the static map comes from ``map`` (exact, slam, stale) of the
+scene as mapped, never from the objects placed after it.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -19,6 +26,7 @@ import numpy as np
 
 from ackernav.config import opt
 from ackernav.errors import ConfigError
+from ackernav.evaluation.map_source import BuiltMap, MapRequest, build_map
 from ackernav.evaluation.run_folder import write_run
 from ackernav.evaluation.truth import TruthLog
 from ackernav.geometry.se2 import Pose2D
@@ -30,10 +38,10 @@ from ackernav.robot.interface import Observation, SteerCommand, Twist
 from ackernav.robot.profile import RobotProfile
 from ackernav.sim import SimOptions, Simulator
 from ackernav.sim.simulator import SimRobot
-from ackernav.world.model import World
+from ackernav.world.model import Agent, Obstacle, World
 
 __all__ = ["NavigationJudge", "NavigationRequest", "TimeBudget", "judge_navigation",
-           "run_navigation"]
+           "run_navigation", "trial_world", "way_exists"]
 
 
 @dataclass(frozen=True)
@@ -67,6 +75,39 @@ class NavigationRequest:
     max_time_s: float = 1200.0
     perturb_start: bool = True
     judge: NavigationJudge = NavigationJudge()
+    map: MapRequest = MapRequest()
+    built_map: BuiltMap | None = None
+    objects: tuple[Obstacle, ...] = ()
+    extra_agents: tuple[Agent, ...] = ()
+    agents_yield: bool = False
+    way_exists: bool | None = None
+
+
+def trial_world(req: NavigationRequest) -> World:
+    """The world the simulator has: the scene with the objects and pedestrians added after
+    mapping."""
+    if not req.objects and not req.extra_agents:
+        return req.world
+    return dataclasses.replace(req.world, obstacles=(*req.world.obstacles, *req.objects),
+                               agents=(*req.world.agents, *req.extra_agents))
+
+
+def way_exists(world: World, profile: RobotProfile, options: StackOptions, start: Pose2D,
+               goal: Pose2D) -> bool:
+    """The evaluator's truth: does the robot's own global planner find a way from ``start``
+    to ``goal`` on the exact raster of ``world`` (its static obstacles, no pedestrians)?"""
+    from ackernav.errors import AckernavError
+    from ackernav.missions.stack import build_navigation
+
+    still = dataclasses.replace(world, agents=())
+    grid = load_static_map(still, options.map_resolution_m)
+    parts = build_navigation(grid, profile, options, 0, start)
+    nav = parts.navigator
+    try:
+        nav.planner.plan(nav.global_costmap.costmap, start, goal)
+    except AckernavError:
+        return False
+    return True
 
 
 class TimeBudget:
@@ -113,11 +154,15 @@ def run_navigation(req: NavigationRequest, out_dir: Path | None = None, *, gif: 
     goal, start, waypoints = _goal_and_start(req)
     _validate_goal(req.world, req.profile, goal)
     o = req.options
-    sim = Simulator(req.world, req.profile, SimOptions(noise=o.noise))
+    world = trial_world(req)
+    sim = Simulator(world, req.profile, SimOptions(noise=o.noise, agents_yield=req.agents_yield))
     robot = SimRobot(sim)
     first = robot.reset(req.seed, start=start, perturb_start=req.perturb_start)
-    log = TruthLog(robot, req.world, req.profile, first)
-    grid = load_static_map(req.world, o.map_resolution_m)   # the exact map source
+    log = TruthLog(robot, world, req.profile, first)
+    built = req.built_map or build_map(
+        world, req.world, dataclasses.replace(req.map, resolution_m=o.map_resolution_m),
+        req.profile, req.world.route(req.route) if req.route is not None else None)
+    grid = built.grid
     sink = _sink(out_dir, record, live, req.profile)
     truth = robot.true_pose if o.pose_source == "ground_truth" else None
     budget: list[TimeBudget] = []
@@ -135,9 +180,14 @@ def run_navigation(req: NavigationRequest, out_dir: Path | None = None, *, gif: 
         if sink is not None:
             sink.close()
     summary = judge_navigation(req, mission, log, result.end_reason, result.time_s)
+    if summary["outcome"] == "failed" and mission.navigator.failure_kind == "blocked":
+        _judge_blocked(req, world, summary, log, start, goal)
     summary.update({"scenario": req.world.name, "route": req.route,
                     "goal": [goal.x, goal.y, goal.yaw], "start": [start.x, start.y, start.yaw],
-                    "seed": req.seed, "noise": o.noise, "map_source": "exact",
+                    "seed": req.seed, "noise": o.noise, **built.info,
+                    "unmapped_objects": [ob.name for ob in req.objects],
+                    "pedestrians": len(world.agents), "agents_yield": req.agents_yield,
+                    "brake_time_s": result.brake_time_s,
                     "sim_time_s": result.time_s, "wall_s": result.wall_s,
                     "realtime_factor": (result.time_s / result.wall_s if result.wall_s > 0
                                         else None)})
@@ -145,6 +195,25 @@ def run_navigation(req: NavigationRequest, out_dir: Path | None = None, *, gif: 
         plan = mission.paths[-1][1].poses if mission.paths else None
         write_run(out_dir, summary, req.world, log.trace(plan), gif)
     return summary
+
+
+def _judge_blocked(req: NavigationRequest, world: World, summary: dict[str, Any],
+                   log: TruthLog, start: Pose2D, goal: Pose2D) -> None:
+    """A reported blocked route: ``blocked`` when it stopped with no contact, stands, and no
+    way is left on the exact world; otherwise a failure saying which part was wrong."""
+    if log.contacts:
+        return
+    exists = req.way_exists
+    if exists is None:
+        exists = way_exists(world, req.profile, req.options, log.final_pose, goal)
+    standing = abs(log.speeds[-1]) < req.judge.stop_speed_mps
+    summary["way_exists"] = exists
+    if exists:
+        summary["failure_reason"] = "reported the route blocked, but a way is left"
+    elif not standing:
+        summary["failure_reason"] = "reported the route blocked, but did not stop"
+    else:
+        summary["outcome"], summary["failure_reason"] = "blocked", ""
 
 
 def judge_navigation(req: NavigationRequest, mission: NavigateMission, log: TruthLog,

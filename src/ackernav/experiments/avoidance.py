@@ -3,9 +3,17 @@ controller (``rpp``, ``mppi`` and the thesis baseline ``rpp_thesis``), aggregate
 thesis's table. One record per trial goes to ``results.jsonl`` as it finishes (resumable).
 
 A trial is ``navigation_trial(spec)``: a pure function of (scene, route or goal, controller
-configuration, pose source, noise, seed). Seeds are 0..N-1 (``trials``) or given
-(``seeds``, ``--seeds A:B``); the simulator perturbs the start (+-0.2 m, +-5 deg) and draws
-the per-trial noise from the seed, which is part of each ``trial_id`` (resume by seed).
+configuration, pose source, noise, map source, variant, seed). Seeds are 0..N-1 (``trials``)
+or given (``seeds``, ``--seeds A:B``); the simulator perturbs the start (+-0.2 m, +-5 deg)
+and draws the per-trial noise from the seed, which is part of each ``trial_id`` (resume by
+seed).
+
+The world is not the map: by default the map is the one the project's SLAM builds from a
+mapping drive of the route (``map_source`` ``slam``, built once per scene and route, cached in
+the run folder's ``maps/``), the route gets objects placed after mapping and pedestrians who
+do not wait (variant ``mixed``), and a second variant closes the route (``blocked``: the right
+answer is a safe stop reported as blocked, or another way round). See
+:mod:`ackernav.experiments.variants`.
 """
 
 from __future__ import annotations
@@ -16,6 +24,7 @@ from pathlib import Path
 from typing import Any
 
 from ackernav.errors import ConfigError
+from ackernav.evaluation.map_source import MapRequest
 from ackernav.experiments.batch import run_batch
 from ackernav.experiments.report import aggregate
 from ackernav.experiments.seeds import resolve_seeds, seed_tuple
@@ -47,6 +56,8 @@ CONTROLLERS: dict[str, dict[str, Any]] = {
 #: Default trials per route and controller: 4 x 3 x 2 = 24 trials, about 10-15 minutes on
 #: 2 workers (a trial takes 10-60 s of CPU with amcl); ``--trials 25`` is the full run.
 DEFAULT_TRIALS = 2
+#: The variants every route runs by default (``--variants``).
+DEFAULT_VARIANTS = ("mixed", "blocked")
 
 _POSE_SOURCES = ("ground_truth", "odometry", "amcl")
 _NOISES = ("default", "none", "harsh")
@@ -76,23 +87,36 @@ def stack_mapping(controller: str, pose_source: str, noise: str) -> dict[str, An
 def trial_specs(routes: Mapping[str, str], controllers: Sequence[str],
                 seeds: int | Sequence[int], pose_source: str, noise: str,
                 perturb_start: bool = True,
-                max_time_s: float | None = None) -> list[dict[str, Any]]:
-    """One spec per (route, controller, seed); ``trial_id`` names all of them. ``seeds``: N
-    (seeds 0..N-1) or the seeds."""
+                max_time_s: float | None = None, variants: Sequence[str] = ("plain",),
+                map_source: str = "exact", map_seed: int = 0,
+                agents_yield: bool = False,
+                map_cache: str | None = None) -> list[dict[str, Any]]:
+    """One spec per (route, variant, controller, seed); ``trial_id`` names every setting that
+    changes the result. ``seeds``: N (seeds 0..N-1) or the seeds."""
+    from ackernav.experiments.variants import VARIANTS
+
+    bad = [v for v in variants if v not in VARIANTS]
+    if bad:
+        raise ConfigError(f"--variants: unknown {', '.join(bad)}; one of {', '.join(VARIANTS)}")
     chosen = seed_tuple(seeds)
     specs = []
     for route, scene in routes.items():
-        for name in controllers:
-            stack = stack_mapping(name, pose_source, noise)
-            stack["perturb_start"] = perturb_start
-            for seed in chosen:
-                spec: dict[str, Any] = {
-                    "trial_id": f"{route}:{name}:{pose_source}:{noise}:{seed}",
-                    "scene": scene, "route": route, "config": name, "seed": seed,
-                    "stack": stack}
-                if max_time_s is not None:
-                    spec["max_time_s"] = max_time_s
-                specs.append(spec)
+        for variant in variants:
+            for name in controllers:
+                stack = stack_mapping(name, pose_source, noise)
+                stack["perturb_start"] = perturb_start
+                for seed in chosen:
+                    tid = (f"{route}:{variant}:{name}:{pose_source}:{noise}:{map_source}"
+                           f"{map_seed}:{'yield' if agents_yield else 'walk'}:"
+                           f"{max_time_s}:{seed}")
+                    spec: dict[str, Any] = {
+                        "trial_id": tid, "scene": scene, "route": route, "config": name,
+                        "seed": seed, "stack": stack, "variant": variant,
+                        "map_source": map_source, "map_seed": map_seed,
+                        "agents_yield": agents_yield, "map_cache": map_cache}
+                    if max_time_s is not None:
+                        spec["max_time_s"] = max_time_s
+                    specs.append(spec)
     return specs
 
 
@@ -115,15 +139,37 @@ def navigation_trial(spec: dict[str, Any]) -> dict[str, Any]:
     perturb = bool(stack.pop("perturb_start", True))
     options = from_mapping(StackOptions, stack, source=str(spec["trial_id"]))
     goal = spec.get("goal")
+    cache = spec.get("map_cache")
+    map_req = MapRequest(str(spec.get("map_source", "exact")), int(spec.get("map_seed", 0)),
+                         resolution_m=options.map_resolution_m,
+                         cache_dir=None if cache is None else Path(cache))
     req = NavigationRequest(world, profile, options, seed=int(spec["seed"]),
                             route=spec.get("route"), perturb_start=perturb,
-                            goal=None if goal is None else Pose2D(*map(float, goal)))
+                            goal=None if goal is None else Pose2D(*map(float, goal)),
+                            map=map_req, agents_yield=bool(spec.get("agents_yield", False)))
+    variant = str(spec.get("variant", "plain"))
+    notes: tuple[str, ...] = ()
+    if variant != "plain" and req.route is not None:
+        from ackernav.evaluation.navigation import way_exists
+        from ackernav.experiments.variants import route_variant
+
+        def check(w: Any, s: Pose2D, g: Pose2D) -> bool:
+            return way_exists(w, profile, options, s, g)
+
+        v = route_variant(world, world.route(req.route), variant, int(spec["seed"]), check,
+                          turn_radius_m=profile.min_turning_radius_m)
+        req = dataclasses.replace(req, objects=v.objects, extra_agents=v.agents,
+                                  way_exists=v.way_exists if v.objects else None)
+        notes = v.notes
     if spec.get("max_time_s") is not None:
         req = dataclasses.replace(req, max_time_s=float(spec["max_time_s"]))
     summary = run_navigation(req)
     events = summary.pop("events", [])
     summary["event_counts"] = _count(e.get("kind", "") for e in events)
     summary["config"] = spec.get("config", options.controller)
+    summary["variant"] = variant
+    summary["variant_notes"] = list(notes)
+    summary.setdefault("way_exists", req.way_exists)
     return summary
 
 
@@ -135,18 +181,22 @@ def _count(kinds: Any) -> dict[str, int]:
 
 
 def summarise(records: list[dict[str, Any]], routes: Mapping[str, str],
-              controllers: Sequence[str]) -> tuple[dict[str, Any], dict[str, Any]]:
-    """Per-controller blocks over all routes, and per route the blocks beside the thesis."""
+              controllers: Sequence[str], variants: Sequence[str] = ("plain",)
+              ) -> tuple[dict[str, Any], dict[str, Any]]:
+    """Per-controller blocks over all routes, and per route (``route`` for the plain
+    variant, else ``route/variant``) the blocks beside the thesis."""
     thesis = avoidance_thesis()["routes"]
     by_ctrl = {c: aggregate([r for r in records if r.get("config") == c]) for c in controllers}
     by_route: dict[str, Any] = {}
     for route in routes:
-        blocks: dict[str, Any] = {c: aggregate([r for r in records if r.get("config") == c and
-                                                r.get("route") == route])
-                                  for c in controllers}
-        if route in thesis:
-            blocks["thesis"] = thesis[route]
-        by_route[route] = blocks
+        for variant in variants:
+            mine = [r for r in records if r.get("route") == route
+                    and r.get("variant", "plain") == variant]
+            blocks: dict[str, Any] = {c: aggregate([r for r in mine if r.get("config") == c])
+                                      for c in controllers}
+            if route in thesis:
+                blocks["thesis"] = thesis[route]
+            by_route[route if variant == "plain" else f"{route}/{variant}"] = blocks
     return by_ctrl, by_route
 
 
@@ -155,13 +205,17 @@ def run_avoidance(out_dir: str | Path, trials: int | None = None, controller: st
                   progress: bool = True, routes: Sequence[str] | None = None,
                   max_time_s: float | None = None,
                   route_scenes: Mapping[str, str] | None = None,
-                  seeds: str | Sequence[int] | None = None) -> dict[str, Any]:
+                  seeds: str | Sequence[int] | None = None,
+                  variants: Sequence[str] = DEFAULT_VARIANTS, map_source: str = "slam",
+                  map_seed: int = 0, agents_yield: bool = False) -> dict[str, Any]:
     """Run (or resume) the experiment in ``out_dir``; return the summary record.
 
     ``trials`` N runs seeds 0..N-1 (default ``DEFAULT_TRIALS``), ``seeds`` (``"A:B"`` or a
     list) the given ones instead; giving both is an error. ``routes`` picks a subset of
     routes 1-4; ``route_scenes`` (route -> scene) replaces them with any scene's routes
-    (tests, new scenes).
+    (tests, new scenes). ``variants`` (:data:`ackernav.experiments.variants.VARIANTS`),
+    ``map_source`` (exact, slam, stale; maps built once in ``out_dir/maps``) and
+    ``agents_yield`` (pedestrians wait for the robot) set the world the robot meets.
     """
     chosen_seeds = resolve_seeds(trials, seeds, DEFAULT_TRIALS)
     chosen = dict(AVOIDANCE_ROUTES) if route_scenes is None else dict(route_scenes)
@@ -172,11 +226,17 @@ def run_avoidance(out_dir: str | Path, trials: int | None = None, controller: st
                               f"{', '.join(chosen)}")
         chosen = {r: chosen[r] for r in routes}
     names = controller_set(controller)
-    specs = trial_specs(chosen, names, chosen_seeds, pose_source, noise, max_time_s=max_time_s)
+    cache = str(Path(out_dir) / "maps")
+    specs = trial_specs(chosen, names, chosen_seeds, pose_source, noise, max_time_s=max_time_s,
+                        variants=tuple(variants), map_source=map_source, map_seed=map_seed,
+                        agents_yield=agents_yield, map_cache=cache)
+    maps = prepare_maps(chosen, map_source, map_seed, Path(cache))
     raw = run_batch(navigation_trial, specs, out_dir, workers=workers, progress=progress)
     records = [_labelled(r, s) for r, s in zip(raw, specs, strict=True)]
-    by_ctrl, by_route = summarise(records, chosen, names)
+    by_ctrl, by_route = summarise(records, chosen, names, tuple(variants))
     return {
+        "map_source": map_source, "map_seed": map_seed, "maps": maps,
+        "variants": list(variants), "agents_yield": agents_yield,
         "controllers": by_ctrl,
         "routes": by_route,
         "thesis": avoidance_thesis(),
@@ -191,9 +251,26 @@ def run_avoidance(out_dir: str | Path, trials: int | None = None, controller: st
     }
 
 
+def prepare_maps(routes: Mapping[str, str], map_source: str, map_seed: int, cache: Path) -> dict[str, Any]:
+    """Build each route's map once before the trials (a SLAM drive is cached in ``cache``;
+    the trials then load it); per route the map's source and agreement with the truth."""
+    from ackernav.evaluation.map_source import build_map
+    from ackernav.robot.profile import load_profile
+    from ackernav.world import load_world
+
+    out: dict[str, Any] = {}
+    profile = load_profile("hunter2")
+    for route, scene in routes.items():
+        world = load_world(scene)
+        req = MapRequest(map_source, map_seed, cache_dir=cache)   # mapped with default noise
+        built = build_map(world, world, req, profile, world.route(route))
+        out[route] = {k: v for k, v in built.info.items() if k != "stale_changes"}
+    return out
+
+
 def _labelled(record: dict[str, Any], spec: Mapping[str, Any]) -> dict[str, Any]:
     """A record with the spec's labels (a trial that raised has only its error)."""
     out = dict(record)
-    for key in ("config", "route", "seed", "scene"):
+    for key in ("config", "route", "seed", "scene", "variant"):
         out.setdefault(key, spec.get(key))
     return out

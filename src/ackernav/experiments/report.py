@@ -47,9 +47,18 @@ def aggregate(records: list[Mapping[str, Any]]) -> dict[str, Any]:
     reached = [r for r in ok if r.get("reached")]
     reasons = Counter(str(r.get("failure_reason") or r.get("error") or "")
                       for r in records if outcome_of(r) == "failed")
+    # A trial succeeds when it reaches the goal, or, where the evaluator finds no way left,
+    # when it stops with no contact and reports the route blocked.
+    good = [r for r in ok if r.get("reached") or r.get("outcome") == "blocked"]
+    with_way = [r for r in ok if r.get("way_exists", True) is not False]
     block: dict[str, Any] = {
         "trials": n,
         "reached_rate": len(reached) / n if n else None,
+        "success_rate": len(good) / n if n else None,
+        "reached_rate_where_a_way_exists": (sum(1 for r in with_way if r.get("reached"))
+                                            / len(with_way) if with_way else None),
+        "pedestrian_contacts": sum(1 for r in ok for c in (r.get("contacts") or [])
+                                   if c.get("kind") == "agent"),
         "collision_count": sum(int(r.get("collision_count") or 0) for r in ok),
         "recovery_rate": (sum(1 for r in ok if (r.get("recovery_count") or 0) > 0) / n
                           if n else None),
@@ -83,15 +92,15 @@ def _f(value: Any, fmt: str) -> str:
 def format_block(name: str, b: Mapping[str, Any]) -> str:
     """One table line: classes, collisions and the quality metrics of a block."""
     return (f"  {name:<11} {b['reached_clean']:>5} {b['reached_after_stop']:>5} "
-            f"{b['reached_after_recovery']:>9} "
+            f"{b['reached_after_recovery']:>9} {b.get('blocked', 0):>7} "
             f"{b['failed']:>6} /{b['trials']:<3} {b['collision_count']:>4} "
             f"{_f(b['mean_time_to_goal_s'], '7.1f')} {_f(b['mean_path_length_m'], '7.1f')} "
             f"{_f(b['cross_track_rms_true_m'], '7.3f')} "
             f"{_f(b['steer_reversals_per_10m'], '7.2f')} {_f(b['min_clearance_m'], '7.2f')}")
 
 
-_HEADER = ("  controller  clean  stop recovered failed /n   coll  time_s  path_m xte_true"
-           " rev/10m clear_m")
+_HEADER = ("  controller  clean  stop recovered blocked failed /n   coll  time_s  path_m "
+           "xte_true rev/10m clear_m")
 
 
 def _seeds(summary: Mapping[str, Any]) -> str:
@@ -115,7 +124,8 @@ def format_avoidance(summary: Mapping[str, Any]) -> str:
         t = thesis.get(route)
         if t is not None:
             lines.append(f"  {'thesis':<11} {t['reached_clean']:>5} {'':>5} "
-                         f"{t['reached_after_recovery']:>9} {t['failed']:>6} /{t['trials']:<3}"
+                         f"{t['reached_after_recovery']:>9} {'':>7} {t['failed']:>6} "
+                         f"/{t['trials']:<3}"
                          "    (Nav2 SmacHybrid + RPP, inflation 0.5 m; stop or recovery)")
     lines.append("all routes")
     lines.append(_HEADER)
@@ -123,7 +133,7 @@ def format_avoidance(summary: Mapping[str, Any]) -> str:
         lines.append(format_block(name, b))
     tt = summary["thesis"]["tables_total"]
     lines.append(f"  {'thesis':<11} {tt['reached_clean']:>5} {'':>5} "
-                 f"{tt['reached_after_recovery']:>9} "
+                 f"{tt['reached_after_recovery']:>9} {'':>7} "
                  f"{tt['failed']:>6} /{tt['trials']:<3}    (text: "
                  f"{summary['thesis']['text_total']['reached']}/40 reached)")
     return "\n".join(lines)

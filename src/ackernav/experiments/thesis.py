@@ -25,7 +25,8 @@ __all__ = [
 
 #: Navigation classes (docs/outcomes.md). The thesis's tables do not tell a stop from a
 #: recovery: its "after a stop or recovery" runs are counted as ``reached_after_recovery``.
-AVOIDANCE_CLASSES = ("reached_clean", "reached_after_stop", "reached_after_recovery", "failed")
+AVOIDANCE_CLASSES = ("reached_clean", "reached_after_stop", "reached_after_recovery", "blocked",
+                     "failed")
 
 #: route -> built-in scene (thesis section 4.7: scene 1, 1, 2, 3).
 AVOIDANCE_ROUTES: dict[str, str] = {

@@ -152,6 +152,8 @@ class NavigateMission:
                                 "smoothed_map_to_odom": o.pose_smoother.enabled},
             "mission_status": nav.status,
             "failure_reason": nav.failure_reason if nav.status == "failed" else "",
+            "failure_kind": nav.failure_kind if nav.status == "failed" else "",
+            "yield_count": nav.yield_count,
             "recovery_count": nav.recovery_count,
             "longest_monitor_stop_s": nav.longest_monitor_stop_s,
             "planned_length_m": self.planned_length_m if self.paths else math.nan,
@@ -229,7 +231,7 @@ def robot_summary(mission: NavigateMission, result: RunResult, seed: int) -> dic
             "reached_after_stop" if nav.longest_monitor_stop_s > 1.0 else "reached_clean")
         reason = ""
     else:
-        outcome = "failed"
+        outcome = "blocked" if nav.failure_kind == "blocked" else "failed"
         reason = rep["failure_reason"] or (result.end_reason if result.timed_out else
                                            f"stopped with navigator status {nav.status!r}")
     g, s = mission.goal, mission.initial_pose

@@ -144,6 +144,7 @@ class RunResult:
     end_reason: str           # "mission done", "timeout after ...", or an observer's reason
     odometry_distance_m: float
     wall_s: float
+    brake_time_s: float = 0.0  # zero commands sent after the end until the robot stood
 
     @property
     def timed_out(self) -> bool:
@@ -274,7 +275,7 @@ class Runner:
     def result(self) -> RunResult:
         """How the run went so far."""
         return RunResult(self.time_s, self.ticks, self.end_reason, self.odometry_distance_m,
-                         time.perf_counter() - self._t_wall)
+                         time.perf_counter() - self._t_wall, self.brake_time_s)
 
 
 def run_mission(robot: Robot, mission: Mission, options: RunOptions | None = None, *,

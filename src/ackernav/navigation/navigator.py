@@ -36,6 +36,7 @@ from ackernav.navigation.recoveries import (
     RecoveryPlan,
     Wait,
 )
+from ackernav.planning.errors import NoValidPathCouldBeFound, PlannerTimedOut
 from ackernav.planning.path import Path
 from ackernav.robot.interface import LaserScan, SteerCommand, Twist
 from ackernav.robot.kinematics import central_from_twist
@@ -108,6 +109,10 @@ class NavigatorOptions:
     blocked_replan_period_s: float = opt(0.25, ge=0.0, le=10.0)
     max_recoveries: int = opt(6, ge=0, le=100)
     max_planner_failures: int = opt(5, ge=1, le=100)
+    # No path at all (the search exhausted, not a blocked start): stand, replan every
+    # no_path_replan_period_s, and report the route blocked after blocked_timeout_s.
+    blocked_timeout_s: float = opt(6.0, gt=0.0, le=600.0)
+    no_path_replan_period_s: float = opt(1.0, gt=0.0, le=60.0)
     monitor_memory_radius_m: float = opt(2.5, gt=0.0, le=20.0)
     yield_time_s: float = opt(2.0, ge=0.0, le=20.0)
     # Slower speeds tried (fractions of the command) before a yield stops the robot; () stops.
@@ -160,6 +165,8 @@ class Navigator:
             ArcBackUp(o.recovery, profile), Wait(o.recovery), MultiPointTurn(o.recovery, profile)]
         self.status: Status = "idle"
         self.failure_reason = ""
+        self.failure_kind = ""
+        self._no_path_since: float | None = None
         self.events: list[NavEvent] = []
         self.path: Path | None = None
         self.goals: list[NDArray[np.float64]] = []
@@ -184,6 +191,8 @@ class Navigator:
         self.goals = [w.as_array() for w in waypoints] + [goal.as_array()]
         self.status = "active"
         self.failure_reason = ""
+        self.failure_kind = ""
+        self._no_path_since = None
         self.path = None
         self._t_plan = -math.inf
         self.recovery_count = 0
@@ -210,13 +219,20 @@ class Navigator:
             goal = self.goals[0]
         if self._recovery is not None:
             return self._recovery_command(t_s, pose)
+        if self._no_path_since is not None:
+            # The way is closed (for now): stand, replan now and then, until blocked_timeout_s.
+            self.progress.reset(pose, t_s)
+            if t_s - self._t_plan < self.options.no_path_replan_period_s:
+                return Twist(0.0, 0.0)
+            if not self._plan(t_s, pose, goal):
+                return Twist(0.0, 0.0)
         if self.progress.stuck(pose, t_s):
             self._event(t_s, "stuck", pose=pose.tolist())
             return self._begin_recovery(t_s, pose, "stuck")
         if self._need_plan(t_s, pose):
             ok = self._plan(t_s, pose, goal)
             if not ok:
-                if self.status != "active":
+                if self.status != "active" or self._no_path_since is not None:
                     return Twist(0.0, 0.0)
                 return self._begin_recovery(t_s, pose, "planner_failed")
         assert self.path is not None
@@ -349,6 +365,9 @@ class Navigator:
             else:
                 return self._plan_failed(t_s, exc)
         self._planner_failures = 0
+        if self._no_path_since is not None:
+            self._event(t_s, "way_open", waited_s=t_s - self._no_path_since)
+            self._no_path_since = None
         first = self.path is None
         self.path = path
         self.controller.set_plan(path)
@@ -358,6 +377,17 @@ class Navigator:
     def _plan_failed(self, t_s: float, exc: AckernavError) -> bool:
         self._planner_failures += 1
         self._event(t_s, "plan_failed", reason=type(exc).__name__, message=str(exc))
+        if isinstance(exc, NoValidPathCouldBeFound | PlannerTimedOut):
+            # No way from a free start: stop here (the old path runs into what closed it).
+            if self._no_path_since is None:
+                self._no_path_since = t_s
+                self._event(t_s, "no_path", message=str(exc)[:200])
+            self.path = None
+            waited = t_s - self._no_path_since
+            if waited >= self.options.blocked_timeout_s:
+                self.failure_kind = "blocked"
+                self._fail(t_s, f"blocked: no path to the goal for {waited:.1f} s ({exc})")
+            return False
         if self._planner_failures > self.options.max_planner_failures and self.path is None:
             self._fail(t_s, f"planner failed {self._planner_failures} times: {exc}")
             return False
@@ -502,7 +532,8 @@ class Navigator:
 
 
 #: Events that may fire every tick; repeats within a second are counted, not listed.
-_REPEATING = frozenset({"controller_blocked", "path_blocked", "plan_failed", "monitor_stop"})
+_REPEATING = frozenset({"controller_blocked", "path_blocked", "plan_failed", "monitor_stop",
+                        "no_path"})
 
 
 def _without_beams(scan: LaserScan, hit_mask: NDArray[np.bool_]) -> LaserScan:
