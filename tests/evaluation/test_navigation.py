@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
+from typing import Any
 
 from ackernav.evaluation.navigation import NavigationRequest, run_navigation
 from ackernav.geometry.se2 import Pose2D
@@ -68,3 +69,53 @@ def test_over_the_time_budget_the_trial_fails() -> None:
     assert s["time_to_goal_s"] is None
     # 0.3 x about 4.7 m at 0.5 m/s: under 3 s of robot time.
     assert 1.0 < s["sim_time_s"] < 3.5
+
+
+def _walled_corridor(width: float) -> Any:
+    from ackernav.world import scene_from_mapping
+
+    wall = {"type": "wall", "width_m": 0.2}
+    top = 1.0 + width
+    return scene_from_mapping({
+        "name": "corridor", "bounds": [-1, -1, 19, top + 2],
+        "obstacles": [
+            {**wall, "name": "s", "points": [[0, 0.9], [18, 0.9]]},
+            {**wall, "name": "n", "points": [[0, top + 0.1], [18, top + 0.1]]},
+            {**wall, "name": "w", "points": [[0.1, 0.8], [0.1, top + 0.2]]},
+            {**wall, "name": "e", "points": [[17.9, 0.8], [17.9, top + 0.2]]}],
+        "routes": {"along": {"start": [1.5, 1.0 + width / 2, 0.0],
+                             "goal": [16.0, 1.0 + width / 2, 0.0]}}})
+
+
+def test_a_closed_corridor_ends_blocked_standing_with_no_contact() -> None:
+    from shapely.geometry import box as sbox
+
+    from ackernav.world.model import Obstacle
+
+    world = _walled_corridor(2.6)
+    barrier = Obstacle("unmapped_barrier", "box", sbox(8.0, 0.95, 8.4, 3.65))
+    req = NavigationRequest(world, load_profile("hunter2"),
+                            StackOptions(pose_source="odometry", noise="none"), seed=0,
+                            route="along", perturb_start=False, objects=(barrier,))
+    s = run_navigation(req)
+    assert s["outcome"] == "blocked", s["failure_reason"]
+    assert s["collision_count"] == 0 and s["way_exists"] is False
+    assert s["unmapped_objects"] == ["unmapped_barrier"] and s["map_source"] == "exact"
+    blocked_at = next(e["t_s"] for e in s["events"] if e["kind"] == "failed")
+    first_no_path = next(e["t_s"] for e in s["events"] if e["kind"] == "no_path")
+    assert blocked_at - first_no_path <= 6.5 and blocked_at < 40.0
+    assert s["brake_time_s"] is not None
+
+
+def test_a_walker_coming_head_on_is_given_way_not_waited_for() -> None:
+    from ackernav.world.model import Agent
+
+    world = _walled_corridor(3.2)
+    walker = Agent("head_on", ((14.0, 2.75), (3.0, 2.75), (3.0, 1.6)), 1.0, 0.3,
+                   start_delay_s=2.0, repeat=False)
+    req = NavigationRequest(world, load_profile("hunter2"),
+                            StackOptions(pose_source="odometry", noise="none"), seed=0,
+                            route="along", perturb_start=False, extra_agents=(walker,))
+    s = run_navigation(req)
+    assert s["collision_count"] == 0 and s["min_agent_distance_m"] > 0.0
+    assert s["give_way_count"] >= 1 and s["reached"], s["failure_reason"]

@@ -233,7 +233,8 @@ def _slam_map(world: World, req: MapRequest, profile: RobotProfile,
     cache.mkdir(parents=True, exist_ok=True)
     save_map(grid, path)
     write_json(meta_path, meta)
-    return grid, {**meta, "map_cache": str(path), "map_cached": False}
+    # The map as the file has it (trinary), so a trial is the same on a cached map.
+    return load_map(path), {**meta, "map_cache": str(path), "map_cached": False}
 
 
 def _to_world(grid: OccupancyGrid, start: Pose2D) -> OccupancyGrid:

@@ -193,8 +193,19 @@ def run_navigation(req: NavigationRequest, out_dir: Path | None = None, *, gif: 
                                         else None)})
     if out_dir is not None:
         plan = mission.paths[-1][1].poses if mission.paths else None
-        write_run(out_dir, summary, req.world, log.trace(plan), gif)
+        write_run(out_dir, summary, world, log.trace(plan), gif)
     return summary
+
+
+def _at_rest(world: World, t_s: float) -> World:
+    """``world`` with the pedestrians who have walked their way once and stand for good
+    (``repeat`` false) as static obstacles where they stand; walking ones left out."""
+    from shapely.geometry import Point
+
+    still = tuple(Obstacle(a.name, "circle", Point(*a.position(t_s)), a.radius_m)
+                  for a in world.agents
+                  if not a.repeat and a.position(t_s) == a.position(t_s + 1e3))
+    return dataclasses.replace(world, obstacles=(*world.obstacles, *still), agents=())
 
 
 def _judge_blocked(req: NavigationRequest, world: World, summary: dict[str, Any],
@@ -205,7 +216,8 @@ def _judge_blocked(req: NavigationRequest, world: World, summary: dict[str, Any]
         return
     exists = req.way_exists
     if exists is None:
-        exists = way_exists(world, req.profile, req.options, log.final_pose, goal)
+        exists = way_exists(_at_rest(world, log.info.time_s), req.profile, req.options,
+                            log.final_pose, goal)
     standing = abs(log.speeds[-1]) < req.judge.stop_speed_mps
     summary["way_exists"] = exists
     if exists:

@@ -251,7 +251,8 @@ def run_avoidance(out_dir: str | Path, trials: int | None = None, controller: st
     }
 
 
-def prepare_maps(routes: Mapping[str, str], map_source: str, map_seed: int, cache: Path) -> dict[str, Any]:
+def prepare_maps(routes: Mapping[str, str], map_source: str, map_seed: int,
+                 cache: Path) -> dict[str, Any]:
     """Build each route's map once before the trials (a SLAM drive is cached in ``cache``;
     the trials then load it); per route the map's source and agreement with the truth."""
     from ackernav.evaluation.map_source import build_map

@@ -8,7 +8,8 @@
   left, or the only way is another route round (``way_exists`` says which).
 - ``walkers``: 2-4 pedestrians who do not wait for the robot, at 0.5-1.5 m/s: crossing the
   route, walking along it towards the robot (head-on) and away from it, standing for a while
-  before walking, and groups of 2-3 side by side.
+  before walking, and groups of 2-3 side by side. Each walks its way once and then stands
+  (people go somewhere; an endless back-and-forth across a door is a wall, not a person).
 - ``mixed``: objects and walkers together; ``plain``: the route as mapped.
 
 A variant is a pure function of (world, route, seed): placements are drawn from
@@ -210,7 +211,7 @@ def _walkers(world: World, poses: FloatArray, rng: np.random.Generator) -> tuple
             shifted = _shift(path, 0.65 * (g - (group - 1) / 2.0))
             if all(_free_point(world, *p) for p in shifted):
                 agents.append(Agent(f"{kind}_{len(agents)}", shifted, speed, 0.3, False,
-                                    delay + 0.3 * g))
+                                    delay + 0.3 * g, repeat=False))
     return tuple(agents)
 
 
@@ -242,7 +243,8 @@ def _walker_path(world: World, poses: FloatArray, s: FloatArray, total: float, k
     a = (float(rng.uniform(8.0, max(8.5, total - 1.0))) if kind == "head_on"
          else float(rng.uniform(3.0, 5.0)))
     length = float(rng.uniform(6.0, 10.0))
-    lo, hi = (max(0.0, a - length), a) if kind == "head_on" else (a, min(total, a + length))
+    # A head-on walker turns 3 m short of the start (not onto the robot's start pose).
+    lo, hi = (max(3.0, a - length), a) if kind == "head_on" else (a, min(total, a + length))
     idx = np.flatnonzero((s >= lo) & (s <= hi))
     if len(idx) < 5:
         return None
@@ -251,4 +253,23 @@ def _walker_path(world: World, poses: FloatArray, s: FloatArray, total: float, k
         pts = pts[::-1]
     lateral = float(rng.uniform(-0.2, 0.2))
     out = _shift(tuple((float(x), float(y)) for x, y in pts), lateral)
-    return out if all(_free_point(world, *p) for p in out) else None
+    if not all(_free_point(world, *p) for p in out):
+        return None
+    return (*out, _aside(world, out[-2], out[-1]))
+
+
+def _aside(world: World, before: tuple[float, float], end: tuple[float, float]
+           ) -> tuple[float, float]:
+    """Where a walker at ``end`` (coming from ``before``) steps off the way to stand: up to
+    2 m to whichever side has more room."""
+    d = np.subtract(end, before)
+    n = np.array([-d[1], d[0]]) / max(float(np.hypot(*d)), 1e-9)
+    best = (0.0, end)
+    for sign in (1.0, -1.0):
+        k = 0.0
+        while k < 2.0 and _free_point(world, end[0] + sign * (k + 0.25) * n[0],
+                                      end[1] + sign * (k + 0.25) * n[1], 0.35):
+            k += 0.25
+        if k > best[0]:
+            best = (k, (end[0] + sign * k * n[0], end[1] + sign * k * n[1]))
+    return (float(best[1][0]), float(best[1][1]))

@@ -153,7 +153,7 @@ class NavigateMission:
             "mission_status": nav.status,
             "failure_reason": nav.failure_reason if nav.status == "failed" else "",
             "failure_kind": nav.failure_kind if nav.status == "failed" else "",
-            "yield_count": nav.yield_count,
+            "yield_count": nav.yield_count, "give_way_count": nav.give_way_count,
             "recovery_count": nav.recovery_count,
             "longest_monitor_stop_s": nav.longest_monitor_stop_s,
             "planned_length_m": self.planned_length_m if self.paths else math.nan,

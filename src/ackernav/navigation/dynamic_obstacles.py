@@ -132,6 +132,11 @@ class DynamicObstacleTracker:
             mask[np.flatnonzero(unmapped)] = moving[labels]
         return mask
 
+    def movers(self) -> NDArray[np.float64]:
+        """The moving tracks as rows ``x, y, vx, vy`` (map frame)."""
+        rows = [(*tr.xy, *tr.v) for tr in self.tracks if self.is_mover(tr)]
+        return np.asarray(rows, dtype=float).reshape(-1, 4)
+
     def time_to_conflict(self, pose: NDArray[np.float64], v_mps: float, steer_rad: float,
                          footprint: Footprint, wheelbase_m: float) -> float:
         """Seconds until a moving track, at constant velocity, comes within its radius plus

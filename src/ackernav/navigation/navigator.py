@@ -28,6 +28,7 @@ from ackernav.navigation.collision_monitor import (
     to_twist,
 )
 from ackernav.navigation.dynamic_obstacles import DynamicObstacleTracker
+from ackernav.navigation.give_way import GiveWay, GiveWayOptions
 from ackernav.navigation.recoveries import (
     ArcBackUp,
     MultiPointTurn,
@@ -123,6 +124,7 @@ class NavigatorOptions:
     progress: ProgressCheckerOptions = opt(ProgressCheckerOptions())
     collision_monitor: CollisionMonitorOptions = opt(CollisionMonitorOptions())
     recovery: RecoveryOptions = opt(RecoveryOptions())
+    give_way: GiveWayOptions = opt(GiveWayOptions())
 
     def __post_init__(self) -> None:
         if not all(0.0 < k <= 1.0 for k in self.yield_speed_scales):
@@ -157,6 +159,13 @@ class Navigator:
         self.dynamic = dynamic
         self.yield_count = 0
         self._yielding = False
+        self.give_way = GiveWay(self.options.give_way, profile)
+        self.give_way_count = 0
+        self._giving_way = False
+        self._static_points_base = np.zeros((0, 2))
+        self._steer_cmd = 0.0
+        self._v_now = 0.0
+        self._t_conflict = -math.inf
         o = self.options
         self.monitor = CollisionMonitor(o.collision_monitor, profile.footprint, profile.wheelbase_m)
         self.goal_checker = GoalChecker(o.xy_goal_tolerance, o.yaw_goal_tolerance)
@@ -204,6 +213,10 @@ class Navigator:
              scans: Sequence[LaserScan]) -> Twist | SteerCommand:
         """One control cycle: returns the command to send."""
         pose = np.asarray(pose, dtype=float)
+        self._v_now = float(velocity[0])
+        if abs(velocity[0]) > 0.05:
+            self._steer_cmd = float(central_from_twist(velocity[0], velocity[1],
+                                                       self.profile.wheelbase_m))
         self._sense(t_s, pose, scans)
         if self.status != "active":
             return Twist(0.0, 0.0)
@@ -261,9 +274,11 @@ class Navigator:
         mount = np.array([m.x_m, m.y_m, m.yaw_rad])
         self._scan_points_base = transform_points(mount, scan.points())
         laser_pose = compose(pose, mount)
+        self._static_points_base = self._scan_points_base
         if self.dynamic is not None:
             movers = self.dynamic.update(t_s, transform_points(pose, self._scan_points_base))
             scan = _without_beams(scan, movers)
+            self._static_points_base = self._scan_points_base[~movers]
         if t_s - self._t_local >= 1.0 / self.options.local_costmap_update_frequency - 1e-9:
             self._t_local = t_s
             self.local_costmap.update(scan, laser_pose, pose)
@@ -292,6 +307,14 @@ class Navigator:
 
     def obstacle_points_base(self, pose: NDArray[np.float64]) -> NDArray[np.float64]:
         """Scan points plus remembered lethal cells near the robot, in ``base_link``."""
+        return self._with_memory(pose, self._scan_points_base)
+
+    def _static_obstacle_points_base(self, pose: NDArray[np.float64]) -> NDArray[np.float64]:
+        """As :meth:`obstacle_points_base` without the points of moving tracks."""
+        return self._with_memory(pose, self._static_points_base)
+
+    def _with_memory(self, pose: NDArray[np.float64], pts: NDArray[np.float64]
+                     ) -> NDArray[np.float64]:
         cm = self.local_costmap.costmap
         g = cm.geometry
         r = self.options.monitor_memory_radius_m
@@ -299,7 +322,6 @@ class Navigator:
         rc1 = g.world_to_cell(np.array([pose[0] + r, pose[1] + r]))
         r0, c0 = max(int(rc0[0]), 0), max(int(rc0[1]), 0)
         r1, c1 = min(int(rc1[0]) + 1, g.height), min(int(rc1[1]) + 1, g.width)
-        pts = self._scan_points_base
         if r1 > r0 and c1 > c0:
             cells = np.argwhere(cm.data[r0:r1, c0:c1] == LETHAL_OBSTACLE)
             if cells.size:
@@ -462,6 +484,58 @@ class Navigator:
     # Monitor ---------------------------------------------------------------------------
     def _monitor(self, t_s: float, pose: NDArray[np.float64],
                  cmd: Twist | SteerCommand) -> Twist | SteerCommand:
+        out = self._give_way(t_s, pose, cmd)
+        if out is not None:
+            return out
+        return self._monitored(t_s, pose, cmd)
+
+    def _give_way(self, t_s: float, pose: NDArray[np.float64],
+                  cmd: Twist | SteerCommand) -> Twist | SteerCommand | None:
+        """Out of the way of a walker who would reach the robot even if it stood still
+        (:mod:`ackernav.navigation.give_way`); None when nobody does."""
+        gw = self.options.give_way
+        if self.dynamic is None or not gw.enabled:
+            return None
+        fp, wb = self.profile.footprint, self.profile.wheelbase_m
+        if math.isinf(self.dynamic.time_to_conflict(pose, 0.0, self._steer_cmd, fp, wb)):
+            if not self._giving_way:
+                return None
+            if t_s - self._t_conflict >= gw.clear_s:
+                self._giving_way = False
+                self._replan_now = True          # back on a path from where it stands now
+                self._event(t_s, "give_way_done")
+                return None
+        else:
+            self._t_conflict = t_s
+        walkers = self.dynamic.movers()
+        cm = self.local_costmap.costmap
+
+        def static_ok(poses: NDArray[np.float64]) -> NDArray[np.bool_]:
+            cost = self.footprint_cost(cm, poses)
+            return np.asarray((cost < LETHAL_OBSTACLE) | (cost == NO_INFORMATION), dtype=bool)
+
+        v_now = float(self._v_now)
+        choice = self.give_way.choose(pose, v_now, self._steer_cmd, walkers, static_ok)
+        if not self._giving_way:
+            self.give_way_count += 1
+            self._event(t_s, "give_way", walkers=len(walkers),
+                        clearance_m=None if choice is None else choice.clearance_m)
+        self._giving_way = True
+        self.progress.reset(pose, t_s)   # giving way is not being stuck
+        if choice is None:
+            return Twist(0.0, 0.0)
+        move = SteerCommand(choice.v_mps, choice.steer_rad)
+        twist = to_twist(move, wb)
+        act = self.monitor.filter(twist, self._static_obstacle_points_base(pose))
+        if act.action == "stop":
+            return Twist(0.0, 0.0)
+        if act.action == "slowdown" and twist.v_mps:
+            scale = act.command.v_mps / twist.v_mps
+            return SteerCommand(move.v_mps * scale, move.steer_rad)
+        return move
+
+    def _monitored(self, t_s: float, pose: NDArray[np.float64],
+                   cmd: Twist | SteerCommand) -> Twist | SteerCommand:
         twist = to_twist(cmd, self.profile.wheelbase_m)
         act = self.monitor.filter(twist, self.obstacle_points_base(pose))
         dt = 1.0 / self.options.controller_frequency

@@ -93,7 +93,8 @@ class ParkingRow:
 @dataclass(frozen=True)
 class Agent:
     """A moving circular agent (a pedestrian) walking a polyline at constant speed, back and
-    forth (``loop`` false) or round (``loop`` true), from ``start_delay_s`` on."""
+    forth (``loop`` false) or round (``loop`` true), from ``start_delay_s`` on; with
+    ``repeat`` false it walks the polyline once and then stands at its end."""
 
     name: str
     path: tuple[tuple[float, float], ...]
@@ -101,6 +102,7 @@ class Agent:
     radius_m: float = 0.3
     loop: bool = False
     start_delay_s: float = 0.0
+    repeat: bool = True
 
     @cached_property
     def _cumulative(self) -> NDArray[np.float64]:
@@ -116,7 +118,9 @@ class Agent:
         if total <= 0.0 or self.speed_mps <= 0.0:
             return float(p[0, 0]), float(p[0, 1])
         s = max(0.0, t_s - self.start_delay_s) * self.speed_mps
-        if self.loop:
+        if not self.repeat:
+            s = min(s, total)
+        elif self.loop:
             s = s % total
         else:
             s = s % (2.0 * total)
