@@ -31,3 +31,11 @@ def test_seed_arguments_parse_trials_or_a_range() -> None:
     add_seed_arguments(p, 3, "per trial")
     assert p.parse_args(["--trials", "4"]).trials == 4
     assert p.parse_args(["--seeds", "5:9"]).seeds == "5:9"
+
+
+@pytest.mark.parametrize("command", ["avoidance", "lab"])
+def test_the_world_the_robot_meets_is_not_its_map_by_default(command: str) -> None:
+    args = build_parser().parse_args(["experiments", command])
+    assert args.map_source == "slam"
+    if command == "avoidance":
+        assert args.variants == "mixed,blocked" and args.agents_yield is False

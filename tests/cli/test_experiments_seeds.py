@@ -65,13 +65,15 @@ def test_good_seeds_reach_the_json_and_the_records(tmp_path: Path,
 
     monkeypatch.setattr(lab, "navigation_trial", _fake)
     out = tmp_path / "lab"
-    rc = main(["experiments", "lab", "--seeds", "100:103", "--workers", "1", "-o", str(out),
+    rc = main(["experiments", "lab", "--map-source", "exact", "--seeds", "100:103",
+               "--workers", "1", "-o", str(out),
                "--json"])
     assert rc == 0
     s = json.loads(capsys.readouterr().out.strip())
     assert s["seeds"] == [100, 101, 102] and s["trials"] == 3 and s["reached_rate"] == 1.0
     assert [r["seed"] for r in read_jsonl(out / "results.jsonl")] == [100, 101, 102]
     assert json.loads((out / "summary.json").read_text())["seeds"] == [100, 101, 102]
-    rc = main(["experiments", "lab", "--seeds", "100:101", "--workers", "1", "-o", str(out)])
+    rc = main(["experiments", "lab", "--map-source", "exact", "--seeds", "100:101",
+               "--workers", "1", "-o", str(out)])
     assert rc == 0
     assert "seed 100" in capsys.readouterr().out

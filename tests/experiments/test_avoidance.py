@@ -59,7 +59,8 @@ def test_a_short_goal_trial_reaches_cleanly() -> None:
 def test_tiny_run_has_the_keys_and_resumes(tmp_path) -> None:
     kw = {"trials": 1, "controller": "rpp", "pose_source": "ground_truth", "noise": "none",
           "workers": 1, "progress": False, "max_time_s": 6.0,
-          "route_scenes": {"aisle": "public_parking"}}
+          "route_scenes": {"aisle": "public_parking"}, "variants": ("plain",),
+          "map_source": "exact"}
     summary = run_avoidance(tmp_path, **kw)
     assert set(summary["controllers"]) == {"rpp", "rpp_thesis"}
     assert set(summary["routes"]["aisle"]) == {"rpp", "rpp_thesis"}
@@ -86,7 +87,8 @@ def test_lab_command_json_has_the_top_level_figures(tmp_path, capsys) -> None:
 
     from ackernav.cli import main
 
-    rc = main(["experiments", "lab", "--trials", "1", "--pose-source", "ground_truth",
+    rc = main(["experiments", "lab", "--map-source", "exact", "--trials", "1",
+               "--pose-source", "ground_truth",
                "--noise", "none", "--max-time-s", "4", "--workers", "1",
                "-o", str(tmp_path), "--json"])
     assert rc == 0
@@ -113,8 +115,13 @@ def test_seeds_name_the_trials_and_a_rerun_reuses_them(tmp_path: Path,
 
     specs = trial_specs({"aisle": "public_parking"}, ("rpp",), [100, 101], "amcl", "default")
     assert [s["seed"] for s in specs] == [100, 101]
-    assert [s["trial_id"] for s in specs] == ["aisle:rpp:amcl:default:100",
-                                              "aisle:rpp:amcl:default:101"]
+    # The id names every setting that changes the result (variant, map, walkers, time cap).
+    assert [s["trial_id"] for s in specs] == [
+        "aisle:plain:rpp:amcl:default:exact0:walk:None:100",
+        "aisle:plain:rpp:amcl:default:exact0:walk:None:101"]
+    other = trial_specs({"aisle": "public_parking"}, ("rpp",), [100], "amcl", "default",
+                        variants=("mixed",), map_source="slam", max_time_s=30.0)
+    assert other[0]["trial_id"] == "aisle:mixed:rpp:amcl:default:slam0:walk:30.0:100"
     calls: list[int] = []
 
     def counted(spec: dict[str, Any]) -> dict[str, Any]:
@@ -123,7 +130,8 @@ def test_seeds_name_the_trials_and_a_rerun_reuses_them(tmp_path: Path,
 
     monkeypatch.setattr(av, "navigation_trial", counted)
     kw: dict[str, Any] = {"controller": "rpp", "workers": 1, "progress": False,
-                          "route_scenes": {"aisle": "public_parking"}}
+                          "route_scenes": {"aisle": "public_parking"}, "variants": ("plain",),
+                          "map_source": "exact"}
     s = run_avoidance(tmp_path, seeds="100:102", **kw)
     assert s["seeds"] == [100, 101] and s["inputs"]["seeds"] == [100, 101]
     assert s["trials"] == 2 and sorted(calls) == [100, 100, 101, 101]  # rpp and rpp_thesis
@@ -146,10 +154,12 @@ def test_lab_runs_the_given_seeds(tmp_path: Path, monkeypatch: pytest.MonkeyPatc
     from ackernav.experiments import lab
 
     monkeypatch.setattr(lab, "navigation_trial", _fake_navigation)
-    s = lab.run_lab(tmp_path, seeds="6:9", workers=1, progress=False)
+    s = lab.run_lab(tmp_path, seeds="6:9", workers=1, progress=False, map_source="exact")
     assert s["seeds"] == [6, 7, 8] and s["inputs"]["seeds"] == [6, 7, 8]
     assert s["trials"] == 3 and s["reached_rate"] == pytest.approx(2 / 3)
     lines = read_jsonl(tmp_path / "results.jsonl")
-    assert [r["trial_id"] for r in lines] == [f"lab:rpp:amcl:default:{k}" for k in (6, 7, 8)]
+    assert [r["trial_id"] for r in lines] == [f"lab:rpp:amcl:default:exact0:None:{k}"
+                                              for k in (6, 7, 8)]
     assert [r["seed"] for r in lines] == [6, 7, 8]
-    assert lab.run_lab(tmp_path, workers=1, progress=False)["seeds"] == list(range(10))
+    assert lab.run_lab(tmp_path, workers=1, progress=False,
+                       map_source="exact")["seeds"] == list(range(10))

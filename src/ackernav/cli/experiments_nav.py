@@ -62,6 +62,11 @@ def register(commands: Commands) -> None:
     _common(q, "runs/lab", LAB_TRIALS, "per controller")
     q.add_argument("--controller", default="rpp", help="rpp | mppi | both (default rpp)")
     q.add_argument("--baseline", action="store_true", help="also run rpp_thesis (apart)")
+    from ackernav.evaluation.map_source import MAP_SOURCES
+
+    q.add_argument("--map-source", default="slam", choices=MAP_SOURCES,
+                   help="the robot's map (default slam: built once in the run folder)")
+    q.add_argument("--map-seed", type=int, default=0, help="seed of the mapping drive")
     q.set_defaults(func=_lab)
 
 
@@ -91,7 +96,8 @@ def _lab(args: argparse.Namespace) -> int:
     summary: dict[str, Any] = run_lab(args.output, trials=args.trials, seeds=args.seeds,
                                       controller=args.controller, pose_source=args.pose_source,
                                       noise=args.noise, workers=args.workers,
-                                      baseline=args.baseline, max_time_s=args.max_time_s)
+                                      baseline=args.baseline, max_time_s=args.max_time_s,
+                                      map_source=args.map_source, map_seed=args.map_seed)
     write_json(f"{args.output}/summary.json", summary)
     from ackernav.experiments.seeds import seeds_text
 

@@ -58,6 +58,15 @@ def register(commands: Commands) -> None:
     from ackernav.interop.foxglove.arguments import add_live_arguments
 
     add_live_arguments(p)
+    p.add_argument("--map-source", default="exact", choices=("exact", "slam", "stale"),
+                   help="in the simulator, the robot's map: the scene's exact raster "
+                        "(default), the map our SLAM builds driving the route (cached in "
+                        "~/.cache/ackernav/maps), or a stale map of the scene before seeded "
+                        "changes")
+    p.add_argument("--map-seed", type=int, default=0,
+                   help="seed of the mapping drive / the stale changes")
+    p.add_argument("--agents-yield", action="store_true",
+                   help="the scene's pedestrians wait for the robot (default: they walk on)")
     p.add_argument("-o", "--output", required=True, help="run folder")
     p.add_argument("--json", action="store_true", help="print one JSON line")
     p.set_defaults(func=_run)
@@ -111,8 +120,12 @@ def request_from_args(args: argparse.Namespace) -> Any:
         world.route(args.route)  # unknown route: ConfigError naming the known ones
     goal = parse_pose(args.goal, "--goal") if args.goal is not None else None
     start = parse_pose(args.start, "--start") if args.start is not None else None
+    from ackernav.evaluation.map_source import MapRequest, default_cache_dir
+
+    map_req = MapRequest(args.map_source, args.map_seed, cache_dir=default_cache_dir())
     req = NavigationRequest(world, profile, options, seed=args.seed, route=args.route,
-                            goal=goal, start=start, perturb_start=not args.no_perturb)
+                            goal=goal, start=start, perturb_start=not args.no_perturb,
+                            map=map_req, agents_yield=args.agents_yield)
     if args.max_time_s is not None:
         if not args.max_time_s > 0:
             raise ConfigError(f"--max-time-s: must be > 0, got {args.max_time_s}")
@@ -134,6 +147,9 @@ def human_summary(s: dict[str, Any], out: Path) -> str:
         head,
         f"  controller {s['controller']}{' preset ' + s['preset'] if s['preset'] else ''}, "
         f"pose source {s['pose_source']}, noise {s['noise']}, seed {s['seed']}",
+        f"  map {s.get('map_source', 'exact')} (agreement with the truth "
+        f"{f('map_agreement', '.3f', '')}), pedestrians {s.get('pedestrians', 0)} "
+        f"({'waiting' if s.get('agents_yield') else 'walking on'})",
         f"  time {f('sim_time_s', '.1f', ' s')}, path {f('path_length_m', '.1f', ' m')} "
         f"(planned {f('planned_length_m', '.1f', ' m')}), final error "
         f"{f('true_final_error_m', '.3f', ' m')} (true), "
