@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import pytest
@@ -53,7 +54,8 @@ def test_runs_and_resumes(tmp_path, workers: int) -> None:
 
 
 def test_torn_line_and_errors(tmp_path) -> None:
-    (tmp_path / "results.jsonl").write_text('{"trial_id": 0, "value": 0}\n{"trial_id": 1, "va')
+    (tmp_path / "results.jsonl").write_text('{"trial_id": 0, "value": 0, "spec": {"x": 0}}\n'
+                                            '{"trial_id": 1, "va')
     out = run_batch(square, [{"trial_id": 0, "x": 0}, {"trial_id": 1, "x": 1},
                              {"trial_id": 2, "x": 2, "fail": True}], tmp_path, workers=1,
                     progress=False)
@@ -83,7 +85,7 @@ def test_every_record_names_its_seed_a_failed_trial_too(tmp_path: Path) -> None:
 
 def test_a_torn_last_line_is_cut_so_no_record_is_lost(tmp_path: Path) -> None:
     path = tmp_path / "results.jsonl"
-    path.write_text('{"trial_id": 0, "value": 0}\n{"trial_id": 1, "va')   # killed mid-write
+    path.write_text('{"trial_id": 0, "value": 0, "spec": {"x": 0}}\n{"trial_id": 1, "va')  # torn
     specs = [{"trial_id": i, "x": i} for i in range(3)]
     run_batch(square, specs, tmp_path, workers=1, progress=False)
     lines = path.read_text().splitlines()
@@ -106,3 +108,62 @@ def test_no_workers_is_an_error_and_nothing_is_written(tmp_path: Path, workers: 
         run_batch(square, [{"trial_id": 0, "x": 0}], tmp_path / "out", workers=workers,
                   progress=False)
     assert not (tmp_path / "out").exists()
+
+
+def test_a_resume_with_other_settings_is_refused_naming_them(tmp_path: Path) -> None:
+    specs = [{"trial_id": i, "x": i, "max_time_s": 30.0} for i in range(2)]
+    run_batch(square, specs, tmp_path, workers=1, progress=False)
+    other = [{**s, "max_time_s": 60.0} for s in specs]
+    with pytest.raises(ConfigError, match=r"trial 0 was run with other settings \(and 1 more "
+                                          r"trials\): max_time_s: 30.0 -> 60.0; use another -o"):
+        run_batch(square, other, tmp_path, workers=1, progress=False)
+    unset = [{"trial_id": 0, "x": 0}]
+    with pytest.raises(ConfigError, match=r"max_time_s: 30.0 -> '\(unset\)'"):
+        run_batch(square, unset, tmp_path, workers=1, progress=False)
+    # the same settings resume; new trials beside them are fine
+    out = run_batch(square, [*specs, {"trial_id": 2, "x": 2}], tmp_path, workers=1,
+                    progress=False)
+    assert [r["value"] for r in out] == [0, 1, 4]
+    assert out[0]["spec"] == {"x": 0, "max_time_s": 30.0}
+
+
+def test_a_record_without_settings_is_refused(tmp_path: Path) -> None:
+    (tmp_path / "results.jsonl").write_text('{"trial_id": 0, "value": 0}\n')
+    with pytest.raises(ConfigError, match="no settings recorded"):
+        run_batch(square, [{"trial_id": 0, "x": 0}], tmp_path, workers=1, progress=False)
+
+
+def test_a_failed_trial_is_retried_once_and_again_on_resume(tmp_path: Path) -> None:
+    calls: list[int] = []
+
+    def flaky(spec: dict) -> dict:
+        calls.append(spec["trial_id"])
+        if spec["trial_id"] == 1 and len(calls) <= 3:
+            raise RuntimeError(f"call {len(calls)}")
+        return square(spec)
+
+    specs = [{"trial_id": i, "x": i} for i in range(2)]
+    out = run_batch(flaky, specs, tmp_path, workers=1, progress=False)
+    assert calls == [0, 1, 1] and out[1]["error"] == "RuntimeError: call 3"
+    assert out[1]["attempts"] == 2 and out[0]["attempts"] == 1
+    out = run_batch(flaky, specs, tmp_path, workers=1, progress=False)   # resume
+    assert calls == [0, 1, 1, 1] and out[1]["value"] == 1 and "error" not in out[1]
+    lines = read_jsonl(tmp_path / "results.jsonl")
+    assert [r["trial_id"] for r in lines] == [0, 1, 1]       # the latest line wins
+    run_batch(flaky, specs, tmp_path, workers=1, progress=False)
+    assert len(calls) == 4                                     # nothing left to run
+
+
+def test_a_corrupt_line_is_reported_with_its_number_and_kept(tmp_path: Path,
+                                                              capsys: pytest.CaptureFixture[str]
+                                                              ) -> None:
+    path = tmp_path / "results.jsonl"
+    path.write_text('{"trial_id": 0, "value": 0, "spec": {"x": 0}}\nnot json\n')
+    out = run_batch(square, [{"trial_id": i, "x": i} for i in range(2)], tmp_path, workers=1,
+                    progress=False)
+    assert [r["value"] for r in out] == [0, 1]
+    assert "results.jsonl line 2: not a JSON record" in capsys.readouterr().err
+    assert path.read_text().splitlines()[1] == "not json"      # never lost
+    batch = json.loads((tmp_path / "batch.json").read_text())
+    assert batch["trial_fn"] == "tests.experiments.test_batch:square"
+    assert batch["backend"] == "local"
