@@ -8,12 +8,29 @@ missing optional library never stops a run.
 
 from __future__ import annotations
 
+import contextlib
+import contextvars
 import sys
 import time
+from collections.abc import Iterator
 from types import TracebackType
 from typing import Any
 
-__all__ = ["Progress", "format_eta"]
+__all__ = ["Progress", "forced_progress", "format_eta"]
+
+_FORCED: contextvars.ContextVar[bool | None] = contextvars.ContextVar(
+    "ackernav_progress_forced", default=None)
+
+
+@contextlib.contextmanager
+def forced_progress(enabled: bool | None) -> Iterator[None]:
+    """Inside the block, bars left to decide (``enabled=None``) are on (True) or off (False)
+    whatever stderr is (``--progress`` / ``--no-progress``); None keeps the terminal test."""
+    token = _FORCED.set(enabled)
+    try:
+        yield
+    finally:
+        _FORCED.reset(token)
 
 #: Redraws of the plain fallback line per second, at most.
 _FALLBACK_REDRAW_S = 0.5
@@ -35,7 +52,10 @@ class Progress:
         self.total = max(int(total), 0)
         self.label = label
         self.done = 0
-        self.enabled = sys.stderr.isatty() if enabled is None else enabled
+        if enabled is None:
+            forced = _FORCED.get()
+            enabled = sys.stderr.isatty() if forced is None else forced
+        self.enabled = enabled
         self._t0 = time.monotonic()
         self._last = 0.0
         self._bar: Any = None

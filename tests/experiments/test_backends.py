@@ -58,10 +58,11 @@ def test_ray_gives_the_local_records_and_retries_a_dead_worker_once(tmp_path: Pa
 
 def test_an_unreachable_address_is_a_one_line_error(tmp_path: Path) -> None:
     pytest.importorskip("ray")
-    backend = make_backend("ray", "127.0.0.1:1")
+    with pytest.raises(ConfigError, match=r"--address 127.0.0.1:1: no Ray cluster answers"):
+        make_backend("ray", "127.0.0.1:1")
     with pytest.raises(ConfigError, match=r"--address 127.0.0.1:1: no Ray cluster answers"):
         run_batch(crashy, [{"trial_id": 0, "x": 1}], tmp_path, workers=1, progress=False,
-                  backend=backend)
+                  backend=RayBackend("127.0.0.1:1"))
     with pytest.raises(ConfigError, match="expected HOST:PORT"):
         make_backend("ray", "nohost")
     with pytest.raises(ConfigError, match="unknown 'dask'; one of local, ray"):

@@ -7,6 +7,7 @@ import argparse
 from collections.abc import Mapping
 from typing import Any
 
+from ackernav.cli._backend import add_backend_arguments, on_backend
 from ackernav.cli._common import Commands, emit
 from ackernav.cli.experiments_seeds import add_seed_arguments
 
@@ -45,7 +46,8 @@ def register(commands: Commands) -> None:
     p.add_argument("-o", "--output", default="runs/experiments/localization",
                    help="run folder (results.jsonl is resumed)")
     p.add_argument("--json", action="store_true", help="print one JSON line")
-    p.set_defaults(func=_run)
+    add_backend_arguments(p)
+    p.set_defaults(func=on_backend(_run))
 
 
 def _run(args: argparse.Namespace) -> int:

@@ -6,6 +6,7 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
+from ackernav.cli._backend import add_backend_arguments, on_backend
 from ackernav.cli._common import Commands, emit
 from ackernav.cli.experiments_seeds import add_seed_arguments
 
@@ -22,6 +23,7 @@ def _common(p: argparse.ArgumentParser, output: str, trials: int, per: str) -> N
     p.add_argument("--workers", type=int, default=None, help="processes (default: all cores)")
     p.add_argument("-o", "--output", default=output, help="run folder (results.jsonl resumes)")
     p.add_argument("--json", action="store_true", help="print one JSON line")
+    add_backend_arguments(p)
 
 
 def register(commands: Commands) -> None:
@@ -35,13 +37,13 @@ def register(commands: Commands) -> None:
     p.add_argument("--controller", default="both",
                    help="rpp | mppi | both (rpp_thesis always runs as the baseline)")
     p.add_argument("--routes", default="", help="comma-separated subset of route1..route4")
-    p.set_defaults(func=_avoidance)
+    p.set_defaults(func=on_backend(_avoidance))
     q = commands.command("lab", "lab 2.3.6: room -> door -> corridor -> other room",
                          group="experiments")
     _common(q, "runs/lab", LAB_TRIALS, "per controller")
     q.add_argument("--controller", default="rpp", help="rpp | mppi | both (default rpp)")
     q.add_argument("--baseline", action="store_true", help="also run rpp_thesis (apart)")
-    q.set_defaults(func=_lab)
+    q.set_defaults(func=on_backend(_lab))
 
 
 def _avoidance(args: argparse.Namespace) -> int:

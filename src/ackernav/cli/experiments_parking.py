@@ -7,6 +7,7 @@ import argparse
 from collections.abc import Mapping
 from typing import Any
 
+from ackernav.cli._backend import add_backend_arguments, on_backend
 from ackernav.cli._common import Commands, emit
 from ackernav.cli.experiments_seeds import add_seed_arguments
 
@@ -41,7 +42,8 @@ def register(commands: Commands) -> None:
                    help="run folder, results.jsonl resumes (default runs/parking, "
                         "runs/parking_sweep with --sweep)")
     p.add_argument("--json", action="store_true", help="print one JSON line")
-    p.set_defaults(func=_parking)
+    add_backend_arguments(p)
+    p.set_defaults(func=on_backend(_parking))
 
 
 def _parking(args: argparse.Namespace) -> int:

@@ -25,6 +25,7 @@ __all__ = [
     "CONTROLLERS",
     "DEFAULT_TRIALS",
     "controller_set",
+    "navigation_request",
     "navigation_trial",
     "run_avoidance",
     "stack_mapping",
@@ -96,14 +97,10 @@ def trial_specs(routes: Mapping[str, str], controllers: Sequence[str],
     return specs
 
 
-def navigation_trial(spec: dict[str, Any]) -> dict[str, Any]:
-    """Run one navigation trial from a spec (module level: picklable for the batch runner).
-
-    Keys: ``scene``, ``stack`` (StackOptions fields), ``seed``, and ``route`` or ``goal``
-    ``[x, y, yaw]``; optional ``config`` (a label), ``profile``, ``max_time_s``.
-    """
+def navigation_request(spec: Mapping[str, Any]) -> Any:
+    """The ``NavigationRequest`` of a trial spec (see :func:`navigation_trial` for its keys)."""
     from ackernav.config import from_mapping
-    from ackernav.evaluation.navigation import NavigationRequest, run_navigation
+    from ackernav.evaluation.navigation import NavigationRequest
     from ackernav.geometry.se2 import Pose2D
     from ackernav.missions.stack import StackOptions
     from ackernav.robot.profile import load_profile
@@ -120,10 +117,22 @@ def navigation_trial(spec: dict[str, Any]) -> dict[str, Any]:
                             goal=None if goal is None else Pose2D(*map(float, goal)))
     if spec.get("max_time_s") is not None:
         req = dataclasses.replace(req, max_time_s=float(spec["max_time_s"]))
+    return req
+
+
+def navigation_trial(spec: dict[str, Any]) -> dict[str, Any]:
+    """Run one navigation trial from a spec (module level: picklable for the batch runner).
+
+    Keys: ``scene``, ``stack`` (StackOptions fields), ``seed``, and ``route`` or ``goal``
+    ``[x, y, yaw]``; optional ``config`` (a label), ``profile``, ``max_time_s``.
+    """
+    from ackernav.evaluation.navigation import run_navigation
+
+    req = navigation_request(spec)
     summary = run_navigation(req)
     events = summary.pop("events", [])
     summary["event_counts"] = _count(e.get("kind", "") for e in events)
-    summary["config"] = spec.get("config", options.controller)
+    summary["config"] = spec.get("config", req.options.controller)
     return summary
 
 

@@ -237,6 +237,6 @@ def make_backend(name: str, address: str | None = None) -> Backend:
             raise ConfigError("--address: only with --backend ray")
         return LocalBackend()
     _import_ray()
-    if address is not None:
-        _host_port(address)
+    if address:
+        _check_reachable(address)
     return RayBackend(address=address or None)

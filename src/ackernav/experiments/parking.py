@@ -32,6 +32,7 @@ __all__ = [
     "method_block",
     "method_set",
     "min_length_reaching",
+    "parking_request",
     "parking_trial",
     "run_parking_experiments",
     "run_parking_sweep",
@@ -160,14 +161,9 @@ def _slot5(v: Sequence[Any]) -> tuple[float, float, float, float, float]:
     return float(v[0]), float(v[1]), float(v[2]), float(v[3]), float(v[4])
 
 
-def parking_trial(spec: dict[str, Any]) -> dict[str, Any]:
-    """Run one parking trial from a spec (module level: picklable for the batch runner).
-
-    Keys: ``scene`` (name or path) or ``sweep_length_m``, ``side``, ``method``,
-    ``pose_source``, ``noise``, ``seed``; optional ``slot`` [x, y, yaw, length, depth]
-    (known slot, no search; sweep trials use their free slot), ``max_time_s``, ``profile``.
-    """
-    from ackernav.evaluation.parking import ParkingRequest, run_parking
+def parking_request(spec: Mapping[str, Any]) -> Any:
+    """The ``ParkingRequest`` of a trial spec (see :func:`parking_trial` for its keys)."""
+    from ackernav.evaluation.parking import ParkingRequest
     from ackernav.robot.profile import load_profile
     from ackernav.world import load_world
 
@@ -183,7 +179,19 @@ def parking_trial(spec: dict[str, Any]) -> dict[str, Any]:
                          noise=spec["noise"], seed=int(spec["seed"]),
                          slot=slot,
                          max_time_s=float(spec.get("max_time_s") or 180.0))
-    record = run_parking(req)
+    return req
+
+
+def parking_trial(spec: dict[str, Any]) -> dict[str, Any]:
+    """Run one parking trial from a spec (module level: picklable for the batch runner).
+
+    Keys: ``scene`` (name or path) or ``sweep_length_m``, ``side``, ``method``,
+    ``pose_source``, ``noise``, ``seed``; optional ``slot`` [x, y, yaw, length, depth]
+    (known slot, no search; sweep trials use their free slot), ``max_time_s``, ``profile``.
+    """
+    from ackernav.evaluation.parking import run_parking
+
+    record = run_parking(parking_request(spec))
     for key in ("experiment", "sweep_length_m"):
         if key in spec:
             record[key] = spec[key]
