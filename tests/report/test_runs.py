@@ -33,7 +33,7 @@ def test_folders_of_different_experiments_are_refused(tmp_path: Path) -> None:
     with pytest.raises(ConfigError, match=r"different experiments \(.*park is parking, "
                                           r".*nav is avoidance\)"):
         load_runs([tmp_path / "park", nav])
-    with pytest.raises(ConfigError, match="no results.jsonl"):
+    with pytest.raises(ConfigError, match=r"no results\.jsonl"):
         load_run(tmp_path)
     with pytest.raises(ConfigError, match="not a run folder"):
         load_run(tmp_path / "missing")

@@ -12,7 +12,7 @@ from typing import Any
 
 from ackernav.io import atomic_write_text
 from ackernav.report import plots
-from ackernav.report.runs import Run, classes_of, outcome_of
+from ackernav.report.runs import Run, classes_of, outcome_of, spec_of
 from ackernav.report.stats import class_counts, factor_table, numbers, rate, worst
 from ackernav.report.traces import rerun_command, rerun_outcome, trace_folder
 
@@ -101,7 +101,7 @@ def _groups(runs: Sequence[Run]) -> dict[str, list[Mapping[str, Any]]]:
     key = GROUP_KEY[run.kind]
     out: dict[str, list[Mapping[str, Any]]] = {}
     for rec in run.records:
-        spec = rec.get("spec") if isinstance(rec.get("spec"), dict) else {}
+        spec = spec_of(rec)
         out.setdefault(str(rec.get(key, spec.get(key, "all"))), []).append(rec)
     return out
 
@@ -224,7 +224,7 @@ def _comparison_section(runs: Sequence[Run]) -> list[str]:
 def _runs_section(runs: Sequence[Run]) -> list[str]:
     rows = []
     for r in runs:
-        spec = next((x["spec"] for x in r.records if isinstance(x.get("spec"), dict)), {})
+        spec = next((spec_of(x) for x in r.records if spec_of(x)), {})
         settings = ", ".join(f"{k} {spec[k]}" for k in ("pose_source", "noise", "max_time_s",
                                                        "profile") if k in spec)
         rows.append(f"<tr><td>{_e(r.path)}</td><td>{_e(r.kind)}</td><td>{len(r.records)}"

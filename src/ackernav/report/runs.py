@@ -15,7 +15,7 @@ from ackernav.evaluation.outcome import OUTCOME_CLASSES
 from ackernav.experiments.batch import BATCH_FILE, RESULTS_FILE, read_results
 from ackernav.experiments.thesis import AVOIDANCE_CLASSES
 
-__all__ = ["KINDS", "Run", "classes_of", "load_run", "load_runs", "outcome_of"]
+__all__ = ["KINDS", "Run", "classes_of", "load_run", "load_runs", "outcome_of", "spec_of"]
 
 #: Per experiment: its outcome classes (best last for parking, best first for navigation).
 KINDS: dict[str, tuple[str, ...]] = {
@@ -52,8 +52,14 @@ class Run:
         return self.path.name or str(self.path)
 
 
+def spec_of(record: Mapping[str, Any]) -> dict[str, Any]:
+    """The settings a record keeps (``spec``; empty for records of older versions)."""
+    spec = record.get("spec")
+    return dict(spec) if isinstance(spec, Mapping) else {}
+
+
 def _kind_of(fn: str, records: Sequence[Mapping[str, Any]]) -> str | None:
-    spec = next((r["spec"] for r in records if isinstance(r.get("spec"), dict)), {})
+    spec = next((spec_of(r) for r in records if spec_of(r)), {})
     first = records[0] if records else {}
     if fn.endswith(":parking_trial") or "sweep_length_m" in spec or "method" in first:
         return "parking_sweep" if spec.get("sweep_length_m") is not None or \

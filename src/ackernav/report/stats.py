@@ -7,7 +7,7 @@ import math
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from typing import Any
 
-from ackernav.report.runs import SUCCESS, classes_of, outcome_of
+from ackernav.report.runs import SUCCESS, classes_of, outcome_of, spec_of
 
 __all__ = ["Z95", "class_counts", "factor_table", "numbers", "rate", "wilson", "worst"]
 
@@ -45,7 +45,7 @@ def class_counts(kind: str, records: Iterable[Mapping[str, Any]]) -> dict[str, i
 def _factor_values(record: Mapping[str, Any], kind: str) -> dict[str, Any]:
     """The factors a trial varies: the experiment's own labels, and any ``factors`` mapping
     a trial records (generated scene families)."""
-    spec = record.get("spec") if isinstance(record.get("spec"), dict) else {}
+    spec = spec_of(record)
     keys = {"parking": ("experiment", "method"), "parking_sweep": ("sweep_length_m",),
             "avoidance": ("route", "config"), "lab": ("config",),
             "localization": ("kind",)}[kind]

@@ -47,7 +47,8 @@ def rerun_command(kind: str, record: Mapping[str, Any]) -> str | None:
         if spec.get("max_time_s") is not None:
             args += ["--max-time-s", str(spec["max_time_s"])]
     elif kind in ("avoidance", "lab"):
-        stack = spec.get("stack") if isinstance(spec.get("stack"), Mapping) else {}
+        raw = spec.get("stack")
+        stack: Mapping[str, Any] = raw if isinstance(raw, Mapping) else {}
         args = ["ackernav", "experiments", kind, "--seeds", _seeds(spec["seed"]),
                 "--controller", str(spec.get("config", "rpp")),
                 "--pose-source", str(stack.get("pose_source", "amcl")),
