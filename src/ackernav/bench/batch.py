@@ -23,6 +23,81 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="CPU time each trial burns (ms)")
     parser.add_argument("--workers", type=int, default=2, help="processes / Ray CPUs")
     parser.add_argument("--backends", default="local,ray", help="comma list of local, ray")
+    parser.add_argument("--cost", default="",
+                        help="instead: CPU seconds, wall and peak memory of one trial (seed 0) "
+                             f"of each listed experiment ({', '.join(COST_EXPERIMENTS)}), "
+                             "each in a fresh process")
+
+
+#: The experiments ``--cost`` knows, each with the trial it times (seed 0).
+COST_EXPERIMENTS = ("parking", "parking_sweep", "avoidance", "lab", "localization_tracking",
+                    "localization_closed_loop")
+
+
+def _cost_spec(name: str) -> tuple[Any, dict[str, Any]]:
+    """(trial function, spec) of one seed-0 trial of ``name`` with the defaults."""
+    if name == "parking":
+        from ackernav.experiments.parking import EXPERIMENTS, parking_trial, trial_specs
+
+        return parking_trial, trial_specs({"empty_left": EXPERIMENTS["empty_left"]},
+                                          ["planned"], [0], "amcl", "default")[0]
+    if name == "parking_sweep":
+        from ackernav.experiments.parking import parking_trial
+
+        return parking_trial, {"trial_id": "sweep", "sweep_length_m": 2.125, "depth_m": 1.0,
+                               "side": "right", "method": "planned", "pose_source": "amcl",
+                               "noise": "default", "seed": 0}
+    if name == "avoidance":
+        from ackernav.experiments.avoidance import navigation_trial, trial_specs
+        from ackernav.experiments.thesis import AVOIDANCE_ROUTES
+
+        return navigation_trial, trial_specs({"route1": AVOIDANCE_ROUTES["route1"]}, ["rpp"],
+                                             [0], "amcl", "default")[0]
+    if name == "lab":
+        from ackernav.experiments.avoidance import navigation_trial
+        from ackernav.experiments.lab import lab_specs
+
+        return navigation_trial, lab_specs([0], ("rpp",), "amcl", "default")[0]
+    from ackernav.experiments.localization import suite_trial
+
+    if name == "localization_tracking":
+        from ackernav.experiments.localization import experiment_specs
+
+        return suite_trial, experiment_specs([0], 40.0, 20.0, parts=("motion_models",))[0]
+    if name == "localization_closed_loop":
+        from ackernav.experiments.localization import ROUTE_SCENES, EvalOptions
+        from ackernav.experiments.localization_loop import closed_loop_specs
+
+        return suite_trial, closed_loop_specs("stack", {"route1": ROUTE_SCENES["route1"]},
+                                              [0], "default", EvalOptions().diverge_pos_m)[0]
+    from ackernav.errors import ConfigError
+
+    raise ConfigError(f"--cost: unknown {name!r}; one of {', '.join(COST_EXPERIMENTS)}")
+
+
+def _timed(name: str) -> dict[str, Any]:
+    """Run one trial of ``name`` here (a fresh worker process) and time it."""
+    import resource
+
+    fn, spec = _cost_spec(name)
+    c0, t0 = time.process_time(), time.perf_counter()
+    record = fn(spec)
+    return {"cpu_s": time.process_time() - c0, "wall_s": time.perf_counter() - t0,
+            "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0,
+            "outcome": record.get("outcome", record.get("kind")),
+            "trials_per_core_hour": 3600.0 / max(time.process_time() - c0, 1e-9)}
+
+
+def _costs(names: list[str]) -> dict[str, Any]:
+    import multiprocessing as mp
+
+    for name in names:
+        _cost_spec(name)          # an unknown name fails before anything runs
+    out = {}
+    for name in names:
+        with mp.get_context("spawn").Pool(1) as pool:   # a fresh process: its own peak RSS
+            out[name] = pool.apply(_timed, (name,))
+    return out
 
 
 def busy_trial(spec: dict[str, Any]) -> dict[str, Any]:
@@ -69,6 +144,16 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
     from ackernav.bench._calib import calib_ms
     from ackernav.errors import ConfigError
 
+    if args.cost:
+        names = [n for n in args.cost.split(",") if n]
+        return {"trial_cost": _costs(names),
+                "inputs": {"experiments": names, "seed": 0, "options": "the defaults "
+                           "(amcl, default noise); parking empty_left planned, sweep 2.125 m, "
+                           "avoidance route1 rpp, lab rpp, localization route1",
+                           "cpu_s": "process CPU time of the first trial in a fresh "
+                           "process (its lazy imports and numba cache loading included: an "
+                           "upper bound for later trials)"},
+                "calib_ms": calib_ms()}
     if args.trials < 1 or args.workers < 1 or not args.work_ms > 0:
         raise ConfigError("--trials, --workers: >= 1; --work-ms: > 0")
     names = [b for b in args.backends.split(",") if b]

@@ -35,7 +35,7 @@ def _report(args: argparse.Namespace) -> int:
     summary = build_report(runs, args.output, worst_n=args.worst, rerun=not args.no_rerun)
     human = (f"report: {summary['report']} ({summary['html_bytes'] / 1e6:.2f} MB, "
              f"{summary['experiment']}, trials {summary['trials']}, "
-             f"{summary['report_s']:.1f} s)")
+             f"{summary['report_s']:.1f} s, {summary['report_cpu_s']:.1f} s CPU)")
     for message in summary["skipped_lines"]:
         human += f"\nskipped {message}"
     emit(summary, args.json, human)

@@ -28,9 +28,9 @@ HISTOGRAMS: dict[str, tuple[tuple[str, str], ...]] = {
                   ("true_final_yaw_error_deg", "true final yaw error (deg)"),
                   ("time_to_goal_s", "time to goal (s)"),
                   ("min_clearance_m", "min clearance (m)")),
-    "localization": (("amcl_error_rms_m", "AMCL error RMS (m)"),
-                     ("refined_error_rms_m", "refined error RMS (m)"),
-                     ("mean_pos_err_m", "mean position error (m)")),
+    "localization": (("localization_rms_m", "closed loop: AMCL error RMS (m)"),
+                     ("navigation_pose_rms_m", "closed loop: refined pose error RMS (m)"),
+                     ("true_final_error_m", "closed loop: true final error (m)")),
 }
 HISTOGRAMS["parking_sweep"] = HISTOGRAMS["parking"]
 HISTOGRAMS["lab"] = HISTOGRAMS["avoidance"]

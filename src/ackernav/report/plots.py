@@ -68,8 +68,9 @@ def rate_bars(rows: Mapping[str, Mapping[str, Any]], title: str, ylabel: str) ->
     labels = list(rows)
     fig, ax = plt.subplots(figsize=(max(4.0, 0.6 * len(labels) + 2.0), 3.0))
     rates = [rows[k]["rate"] or 0.0 for k in labels]
-    lo = [r - rows[k]["ci95"][0] for k, r in zip(labels, rates, strict=True)]
-    hi = [rows[k]["ci95"][1] - r for k, r in zip(labels, rates, strict=True)]
+    # Clamped at 0: rounding may put a rate of 1.0 a hair above its interval's top.
+    lo = [max(0.0, r - rows[k]["ci95"][0]) for k, r in zip(labels, rates, strict=True)]
+    hi = [max(0.0, rows[k]["ci95"][1] - r) for k, r in zip(labels, rates, strict=True)]
     colours = [_COLOURS[i % len(_COLOURS)] for i in range(len(labels))]
     ax.bar(range(len(labels)), rates, yerr=[lo, hi], capsize=4, color=colours)
     ax.set_xticks(range(len(labels)), labels, rotation=30 if len(labels) > 4 else 0,

@@ -61,14 +61,14 @@ def spec_of(record: Mapping[str, Any]) -> dict[str, Any]:
 def _kind_of(fn: str, records: Sequence[Mapping[str, Any]]) -> str | None:
     spec = next((spec_of(r) for r in records if spec_of(r)), {})
     first = records[0] if records else {}
+    if fn.endswith(":suite_trial") or "kind" in spec or "kind" in first:
+        return "localization"
     if fn.endswith(":parking_trial") or "sweep_length_m" in spec or "method" in first:
         return "parking_sweep" if spec.get("sweep_length_m") is not None or \
             first.get("sweep_length_m") is not None else "parking"
     if fn.endswith(":navigation_trial") or "stack" in spec or "reached" in first:
         scene = spec.get("scene", first.get("scene", first.get("scenario")))
         return "lab" if scene == "lab_236" else "avoidance"
-    if fn.endswith(":suite_trial") or "kind" in spec:
-        return "localization"
     return None
 
 
