@@ -48,11 +48,11 @@ def _cost_spec(name: str) -> tuple[Any, dict[str, Any]]:
                                "side": "right", "method": "planned", "pose_source": "amcl",
                                "noise": "default", "seed": 0}
     if name == "avoidance":
-        from ackernav.experiments.avoidance import navigation_trial, trial_specs
+        from ackernav.experiments import avoidance
         from ackernav.experiments.thesis import AVOIDANCE_ROUTES
 
-        return navigation_trial, trial_specs({"route1": AVOIDANCE_ROUTES["route1"]}, ["rpp"],
-                                             [0], "amcl", "default")[0]
+        return avoidance.navigation_trial, avoidance.trial_specs(
+            {"route1": AVOIDANCE_ROUTES["route1"]}, ["rpp"], [0], "amcl", "default")[0]
     if name == "lab":
         from ackernav.experiments.avoidance import navigation_trial
         from ackernav.experiments.lab import lab_specs
