@@ -75,3 +75,41 @@ def test_ray_not_installed_names_the_extra(monkeypatch: pytest.MonkeyPatch) -> N
     monkeypatch.setitem(sys.modules, "ray", None)     # import ray -> ImportError
     with pytest.raises(ConfigError, match=r"pip install 'ackernav\[cluster\]'"):
         make_backend("ray")
+
+
+_SIGINT_CHILD = """
+import sys, time
+from ackernav.experiments.backends import RayBackend
+from ackernav.experiments.batch import run_batch
+
+def trial(spec):
+    time.sleep(0.3)
+    return {"v": spec["x"]}
+
+try:
+    run_batch(trial, [{"trial_id": i, "x": i} for i in range(500)], sys.argv[1], workers=2,
+              progress=False, backend=RayBackend())
+except KeyboardInterrupt:
+    sys.exit(130)
+"""
+
+
+def test_ctrl_c_on_ray_stops_at_once_and_leaves_whole_lines(tmp_path: Path) -> None:
+    pytest.importorskip("ray")
+    import json
+    import signal
+    import subprocess
+    import time
+
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join(p for p in sys.path if p)}
+    proc = subprocess.Popen([sys.executable, "-c", _SIGINT_CHILD, str(tmp_path)], env=env,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    path = tmp_path / "results.jsonl"
+    for _ in range(600):                      # up to 5 min for Ray to start on a busy box
+        if path.exists() and path.read_text().count("\n") >= 3:
+            break
+        time.sleep(0.5)
+    proc.send_signal(signal.SIGINT)
+    assert proc.wait(timeout=120) == 130
+    lines = path.read_text().splitlines()
+    assert 3 <= len(lines) < 500 and all(json.loads(line)["v"] >= 0 for line in lines)

@@ -19,6 +19,7 @@ import contextlib
 import contextvars
 import logging
 import multiprocessing as mp
+import os
 import socket
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
@@ -57,6 +58,16 @@ class Backend(Protocol):
         """What ran the batch (``batch.json``): name, address, CPUs."""
         ...
 
+    def workers(self, requested: int | None, jobs: int) -> int:
+        """How many trials run at once: ``requested`` or the backend's default, at least
+        1 and at most ``jobs``."""
+        ...
+
+
+def _this_machine(requested: int | None, jobs: int) -> int:
+    n = requested if requested is not None else (os.cpu_count() or 1)
+    return max(1, min(n, jobs))
+
 
 def _context() -> mp.context.BaseContext:
     methods = mp.get_all_start_methods()
@@ -89,6 +100,10 @@ class LocalBackend:
     def describe(self) -> dict[str, Any]:
         """``{"backend": "local"}``."""
         return {"backend": self.name}
+
+    def workers(self, requested: int | None, jobs: int) -> int:
+        """``requested``, default this machine's cores."""
+        return _this_machine(requested, jobs)
 
 
 #: Seconds to wait for a TCP answer from ``--address`` before calling it unreachable.
@@ -205,6 +220,13 @@ class RayBackend:
     def describe(self) -> dict[str, Any]:
         """``{"backend": "ray", "address": ...}``."""
         return {"backend": self.name, "address": self.address or "local"}
+
+    def workers(self, requested: int | None, jobs: int) -> int:
+        """``requested``; default this machine's cores for a local instance, and for a
+        cluster as many as there are jobs (the cluster's CPUs then bound it)."""
+        if self.address is None:
+            return _this_machine(requested, jobs)
+        return max(1, min(requested if requested is not None else jobs, jobs))
 
 
 _CURRENT: contextvars.ContextVar[Backend | None] = contextvars.ContextVar(

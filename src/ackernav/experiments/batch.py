@@ -21,7 +21,6 @@ function, so ``ackernav report`` knows the experiment.
 from __future__ import annotations
 
 import json
-import os
 import sys
 import traceback
 from collections.abc import Callable, Sequence
@@ -179,8 +178,7 @@ def run_batch(trial_fn: TrialFn, trial_specs: list[dict[str, Any]], out_dir: str
     done = {r["trial_id"]: r for r in records}  # the latest line of a trial wins
     _check_settings(path, done, trial_specs)
     todo = [s for s in trial_specs if s["trial_id"] not in done or "error" in done[s["trial_id"]]]
-    n = workers if workers is not None else (os.cpu_count() or 1)
-    n = max(1, min(n, len(todo))) if todo else 1
+    n = chosen.workers(workers, len(todo)) if todo else 1
     write_json(out / BATCH_FILE, {"trial_fn": _fn_name(trial_fn), **chosen.describe(),
                                   "workers": n, "trials": len(trial_specs),
                                   "results": RESULTS_FILE})
