@@ -30,3 +30,23 @@ def test_rates_counts_factors_and_the_worst_trials() -> None:
     nav = [{"trial_id": 0, "outcome": "reached_clean"}, {"trial_id": 1}]
     assert rate("avoidance", nav)["successes"] == 1
     assert class_counts("avoidance", nav)["failed"] == 1   # a trial that raised failed
+
+
+def test_rerun_commands_name_the_trial_settings() -> None:
+    from ackernav.report.traces import rerun_command
+
+    park = {"trial_id": "empty_left:scripted:amcl:none:4", "spec": {
+        "scene": "public_parking", "side": "left", "method": "scripted", "seed": 4,
+        "pose_source": "amcl", "noise": "none", "profile": "hunter2_thesis",
+        "max_time_s": 30.0}}
+    assert rerun_command("parking", park) == (
+        "ackernav park public_parking --side left --method scripted --pose-source amcl "
+        "--noise none --profile hunter2_thesis --seed 4 --max-time-s 30.0 "
+        "-o runs/rerun/empty_left_scripted_amcl_none_4")
+    lab = {"trial_id": "lab:rpp_thesis:amcl:default:7", "spec": {
+        "scene": "lab_236", "config": "rpp_thesis", "seed": 7,
+        "stack": {"pose_source": "amcl", "noise": "default"}}}
+    assert rerun_command("lab", lab) == (
+        "ackernav experiments lab --seeds 7:8 --controller rpp --pose-source amcl --noise "
+        "default --baseline -o runs/rerun/lab_rpp_thesis_amcl_default_7")
+    assert rerun_command("parking", {"trial_id": "x"}) is None     # no settings kept

@@ -49,12 +49,17 @@ def rerun_command(kind: str, record: Mapping[str, Any]) -> str | None:
     elif kind in ("avoidance", "lab"):
         raw = spec.get("stack")
         stack: Mapping[str, Any] = raw if isinstance(raw, Mapping) else {}
+        config = str(spec.get("config", "rpp"))
+        # The thesis's rpp_thesis is no --controller choice: avoidance always runs it
+        # beside rpp, lab with --baseline.
         args = ["ackernav", "experiments", kind, "--seeds", _seeds(spec["seed"]),
-                "--controller", str(spec.get("config", "rpp")),
+                "--controller", "rpp" if config == "rpp_thesis" else config,
                 "--pose-source", str(stack.get("pose_source", "amcl")),
                 "--noise", str(stack.get("noise", "default"))]
         if kind == "avoidance":
             args += ["--routes", str(spec.get("route"))]
+        elif config == "rpp_thesis":
+            args.append("--baseline")
         if spec.get("max_time_s") is not None:
             args += ["--max-time-s", str(spec["max_time_s"])]
     else:
