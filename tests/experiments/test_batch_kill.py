@@ -64,18 +64,22 @@ def _check(path: Path, n: int) -> list[str]:
 
 
 def kill_and_resume(root: Path, tries: int, n: int = 60, seed: int = 0) -> dict[str, Any]:
-    """``tries`` times: start a batch, SIGKILL its process group after a random delay,
-    resume it to the end, check the folder. Returns the figures."""
+    """``tries`` times: start a batch, SIGKILL its process group at a random point after
+    its first record, resume it to the end, check the folder. Returns the figures."""
     rng = random.Random(seed)
     mid_batch = torn = 0
     problems: list[str] = []
     for k in range(tries):
         out = root / f"try{k}"
         proc = _child(n, out)
-        time.sleep(rng.uniform(0.3, 1.5))
+        path = out / "results.jsonl"
+        deadline = time.monotonic() + 60.0       # start-up on a busy machine
+        while not (path.exists() and path.stat().st_size) and time.monotonic() < deadline \
+                and proc.poll() is None:
+            time.sleep(0.01)
+        time.sleep(rng.uniform(0.0, 0.5))        # a random point after the first record
         os.killpg(proc.pid, signal.SIGKILL)      # the child and its pool workers
         proc.wait()
-        path = out / "results.jsonl"
         raw = path.read_bytes() if path.exists() else b""
         torn += bool(raw) and not raw.endswith(b"\n")
         before = raw.count(b"\n")
