@@ -72,3 +72,16 @@ def test_the_report_renders_in_headless_chromium(two_runs: tuple[Path, Path],
     assert not_white > 0.02                         # text, bars and pictures drawn
     blue = np.all(np.abs(pixels - (31, 119, 180)) < 30, axis=1).mean()   # matplotlib's C0
     assert blue > 0.001                             # the embedded plots decoded and shown
+
+
+def test_a_trial_that_cannot_be_rerun_keeps_its_entry(tmp_path: Path) -> None:
+    from tests.report.conftest import write_run
+
+    run_dir = tmp_path / "run"
+    records = write_run(run_dir, 3, seed=0)
+    lines = [{**r, "spec": {**r["spec"], "scene": "no_such_scene"}} for r in records]
+    (run_dir / "results.jsonl").write_text("".join(json.dumps(r) + "\n" for r in lines))
+    out = tmp_path / "r.html"
+    build_report(load_runs([run_dir]), out, worst_n=1, rerun=True)
+    page = out.read_text()
+    assert "the re-run failed: ConfigError" in page and "no_such_scene" in page

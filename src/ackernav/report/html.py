@@ -173,8 +173,13 @@ def _histograms_section(runs: Sequence[Run]) -> list[str]:
 
 
 def _thumb(run: Run, rec: Mapping[str, Any], rerun: bool) -> str:
-    folder = trace_folder(run.path, run.kind, rec, rerun)
-    picture = ("<p>(no trajectory: not re-run, --no-rerun)</p>" if not rerun else
+    failed = ""
+    try:
+        folder = trace_folder(run.path, run.kind, rec, rerun)
+    except Exception as exc:  # a trial that cannot be re-run here still gets its entry
+        folder, failed = None, f"{type(exc).__name__}: {exc}"
+    picture = (f"<p>(no trajectory: the re-run failed: {_e(failed)})</p>" if failed else
+               "<p>(no trajectory: not re-run, --no-rerun)</p>" if not rerun else
                "<p>(no trajectory: this experiment draws none, or the record keeps no "
                "settings)</p>")
     again = ""
