@@ -50,3 +50,12 @@ def test_rerun_commands_name_the_trial_settings() -> None:
         "ackernav experiments lab --seeds 7:8 --controller rpp --pose-source amcl --noise "
         "default --baseline -o runs/rerun/lab_rpp_thesis_amcl_default_7")
     assert rerun_command("parking", {"trial_id": "x"}) is None     # no settings kept
+
+
+def test_settings_that_vary_are_factors_too() -> None:
+    recs = [{"trial_id": i, "outcome": "correct" if i % 2 else "contact",
+             "spec": {"noise": ("none", "harsh")[i % 2], "pose_source": "amcl"}}
+            for i in range(4)]
+    table = factor_table("parking", recs)
+    assert table["noise"]["none"]["rate"] == 0.0 and table["noise"]["harsh"]["rate"] == 1.0
+    assert "pose_source" not in table          # one value: no breakdown

@@ -42,6 +42,10 @@ def class_counts(kind: str, records: Iterable[Mapping[str, Any]]) -> dict[str, i
     return counts
 
 
+#: Settings shown as factors when they vary between a folder's trials.
+_SETTINGS = ("pose_source", "noise", "max_time_s", "profile")
+
+
 def _factor_values(record: Mapping[str, Any], kind: str) -> dict[str, Any]:
     """The factors a trial varies: the experiment's own labels, and any ``factors`` mapping
     a trial records (generated scene families)."""
@@ -50,6 +54,13 @@ def _factor_values(record: Mapping[str, Any], kind: str) -> dict[str, Any]:
             "avoidance": ("route", "config"), "lab": ("config",),
             "localization": ("kind",)}[kind]
     out = {k: record.get(k, spec.get(k)) for k in keys}
+    # Settings too: a folder may hold trials of several (each trial id names its own).
+    raw = spec.get("stack")
+    stack: Mapping[str, Any] = raw if isinstance(raw, Mapping) else {}
+    for k in _SETTINGS:
+        value = spec.get(k, stack.get(k))
+        if value is not None:
+            out[k] = value
     for source in (spec.get("factors"), record.get("factors")):
         if isinstance(source, Mapping):
             out.update({str(k): v for k, v in source.items()})
