@@ -81,6 +81,7 @@ class NavigationRequest:
     extra_agents: tuple[Agent, ...] = ()
     agents_yield: bool = False
     way_exists: bool | None = None
+    notes: tuple[str, ...] = ()   # how the world was made (e.g. a variant's placements)
 
 
 def trial_world(req: NavigationRequest) -> World:

@@ -34,6 +34,7 @@ __all__ = [
     "CONTROLLERS",
     "DEFAULT_TRIALS",
     "controller_set",
+    "navigation_request",
     "navigation_trial",
     "run_avoidance",
     "stack_mapping",
@@ -120,14 +121,10 @@ def trial_specs(routes: Mapping[str, str], controllers: Sequence[str],
     return specs
 
 
-def navigation_trial(spec: dict[str, Any]) -> dict[str, Any]:
-    """Run one navigation trial from a spec (module level: picklable for the batch runner).
-
-    Keys: ``scene``, ``stack`` (StackOptions fields), ``seed``, and ``route`` or ``goal``
-    ``[x, y, yaw]``; optional ``config`` (a label), ``profile``, ``max_time_s``.
-    """
+def navigation_request(spec: Mapping[str, Any]) -> Any:
+    """The ``NavigationRequest`` of a trial spec (see :func:`navigation_trial` for its keys)."""
     from ackernav.config import from_mapping
-    from ackernav.evaluation.navigation import NavigationRequest, run_navigation
+    from ackernav.evaluation.navigation import NavigationRequest
     from ackernav.geometry.se2 import Pose2D
     from ackernav.missions.stack import StackOptions
     from ackernav.robot.profile import load_profile
@@ -148,7 +145,6 @@ def navigation_trial(spec: dict[str, Any]) -> dict[str, Any]:
                             goal=None if goal is None else Pose2D(*map(float, goal)),
                             map=map_req, agents_yield=bool(spec.get("agents_yield", False)))
     variant = str(spec.get("variant", "plain"))
-    notes: tuple[str, ...] = ()
     if variant != "plain" and req.route is not None:
         from ackernav.evaluation.navigation import way_exists
         from ackernav.experiments.variants import route_variant
@@ -159,16 +155,28 @@ def navigation_trial(spec: dict[str, Any]) -> dict[str, Any]:
         v = route_variant(world, world.route(req.route), variant, int(spec["seed"]), check,
                           turn_radius_m=profile.min_turning_radius_m)
         req = dataclasses.replace(req, objects=v.objects, extra_agents=v.agents,
-                                  way_exists=v.way_exists if v.objects else None)
-        notes = v.notes
+                                  way_exists=v.way_exists if v.objects else None,
+                                  notes=v.notes)
     if spec.get("max_time_s") is not None:
         req = dataclasses.replace(req, max_time_s=float(spec["max_time_s"]))
+    return req
+
+
+def navigation_trial(spec: dict[str, Any]) -> dict[str, Any]:
+    """Run one navigation trial from a spec (module level: picklable for the batch runner).
+
+    Keys: ``scene``, ``stack`` (StackOptions fields), ``seed``, and ``route`` or ``goal``
+    ``[x, y, yaw]``; optional ``config`` (a label), ``profile``, ``max_time_s``.
+    """
+    from ackernav.evaluation.navigation import run_navigation
+
+    req = navigation_request(spec)
     summary = run_navigation(req)
     events = summary.pop("events", [])
     summary["event_counts"] = _count(e.get("kind", "") for e in events)
-    summary["config"] = spec.get("config", options.controller)
-    summary["variant"] = variant
-    summary["variant_notes"] = list(notes)
+    summary["config"] = spec.get("config", req.options.controller)
+    summary["variant"] = str(spec.get("variant", "plain"))
+    summary["variant_notes"] = list(req.notes)
     summary.setdefault("way_exists", req.way_exists)
     return summary
 
