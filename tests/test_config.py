@@ -45,3 +45,36 @@ def test_missing_folder_and_syntax_errors_are_one_line(tmp_path: Path) -> None:
     with pytest.raises(ConfigError) as err:
         load_yaml(bad)
     assert "\n" not in str(err.value) and "line 2" in str(err.value)
+
+
+def test_non_finite_numbers_are_refused_unless_the_default_is_infinite() -> None:
+    import math
+    from dataclasses import dataclass
+
+    from ackernav.config import from_mapping, opt
+
+    @dataclass(frozen=True)
+    class Opts:
+        gain: float = opt(1.0)
+        limit_m: float = opt(math.inf, gt=0.0)
+        point: tuple[float, float] = (0.0, 0.0)
+
+    for data, key in [({"gain": math.nan}, "gain"), ({"gain": -math.inf}, "gain"),
+                      ({"point": [0.0, math.inf]}, r"point\[1\]"),
+                      ({"limit_m": math.nan}, "limit_m")]:
+        with pytest.raises(ConfigError, match=f"o.yaml: {key}: expected a finite number"):
+            from_mapping(Opts, data, source="o.yaml")
+    assert from_mapping(Opts, {"limit_m": math.inf}).limit_m == math.inf
+    assert from_mapping(Opts, {"point": [1, 2.5]}).point == (1.0, 2.5)
+
+
+def test_the_lean_builder_reads_what_the_safe_loader_reads() -> None:
+    import yaml
+
+    text = ("a: &x {p: 1, q: [1.5, -2, 0x1f, 1_000, .inf, ~, yes, 'no', 2001-12-14]}\n"
+            "b:\n  <<: *x\n  q: 3\nc: [*x, *x]\nd: !!set {k}\ne: !!binary aGk=\n")
+    ours, theirs = parse_yaml(text, "t.yaml"), yaml.safe_load(text)
+    assert ours == theirs
+    assert ours["c"][0] is ours["c"][1]  # an alias is shared, not copied
+    with pytest.raises(ConfigError, match="unhashable key"):
+        parse_yaml("? [1]\n: 2\n", "t.yaml")

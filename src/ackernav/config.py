@@ -18,6 +18,7 @@ Example::
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 import re
 import types
@@ -88,8 +89,48 @@ def _check_range(value: Any, meta: Mapping[str, Any], where: str) -> None:
             raise ConfigError(f"{where}: {value!r} is out of range; allowed: {_range_text(meta)}")
 
 
+def _fast(value: Any, tp: Any) -> Any:
+    """``value`` as ``tp`` when it is plainly right (numbers, strings and tuples of them), else
+    ``_MISSING``: :func:`_coerce`'s shortcut past building the error context of each item."""
+    kind = type(value)
+    if tp is float:
+        return float(value) if (kind is float or kind is int) and math.isfinite(value) \
+            else _MISSING
+    if tp is str or tp is int or tp is bool:
+        return value if kind is tp else _MISSING
+    if kind is not list and kind is not tuple:
+        return _MISSING
+    shape = _tuple_shape(tp)
+    if shape is None:
+        return _MISSING
+    items = shape if isinstance(shape, tuple) else (shape,) * len(value)
+    if len(items) != len(value):
+        return _MISSING
+    out = []
+    for v, t in zip(value, items, strict=True):
+        c = _fast(v, t)
+        if c is _MISSING:
+            return _MISSING
+        out.append(c)
+    return tuple(out)
+
+
+@functools.cache
+def _tuple_shape(tp: Any) -> Any:
+    """The item type of ``tuple[X, ...]``, the item types of ``tuple[X, Y]``, or None."""
+    if typing.get_origin(tp) is not tuple:
+        return None
+    args = typing.get_args(tp)
+    if len(args) == 2 and args[1] is Ellipsis:
+        return args[0]
+    return tuple(args)
+
+
 def _coerce(value: Any, tp: Any, where: str, source: str) -> Any:
     """Check ``value`` against the annotation ``tp`` and convert where lossless."""
+    fast = _fast(value, tp)
+    if fast is not _MISSING:
+        return fast
     origin = typing.get_origin(tp)
     if tp is Any:
         return value
@@ -130,6 +171,8 @@ def _coerce(value: Any, tp: Any, where: str, source: str) -> Any:
     if tp is float:
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             raise ConfigError(f"{where}: expected a number, got {type(value).__name__} {value!r}")
+        if not math.isfinite(value):
+            raise ConfigError(f"{where}: expected a finite number, got {value!r}")
         return float(value)
     if tp is int:
         if isinstance(value, bool) or not isinstance(value, int):
@@ -146,6 +189,18 @@ def _coerce(value: Any, tp: Any, where: str, source: str) -> Any:
     return value
 
 
+@functools.cache
+def _fields_and_hints(cls: type[Any]) -> tuple[dict[str, dataclasses.Field[Any]], dict[str, Any]]:
+    """The init fields and resolved annotations of a dataclass (cached: resolving string
+    annotations is the slow part of loading a scene with thousands of elements)."""
+    fields = {f.name: f for f in dataclasses.fields(cls) if f.init}
+    return fields, typing.get_type_hints(cls)
+
+
+def _is_infinite(value: Any) -> bool:
+    return isinstance(value, float) and math.isinf(value)
+
+
 def from_mapping(cls: type[T], data: Mapping[str, Any] | None, *, source: str = "<options>",
                  section: str = "") -> T:
     """Build the frozen options record ``cls`` from ``data``, validating every key."""
@@ -157,18 +212,20 @@ def from_mapping(cls: type[T], data: Mapping[str, Any] | None, *, source: str = 
                           f"got {type(data).__name__}")
     if not dataclasses.is_dataclass(cls):
         raise TypeError(f"{cls!r} is not a dataclass")
-    fields = {f.name: f for f in dataclasses.fields(cls) if f.init}
-    unknown = sorted(set(data) - set(fields))
+    fields, hints = _fields_and_hints(cls)
+    unknown = sorted(set(data) - set(fields), key=str)
     if unknown:
         raise ConfigError(f"{prefix}{unknown[0]}: unknown key; allowed keys: "
                           + ", ".join(sorted(fields)))
-    hints = typing.get_type_hints(cls)
     kwargs: dict[str, Any] = {}
     for name, f in fields.items():
         where = f"{prefix}{name}"
         if name not in data:
             if f.default is _MISSING and f.default_factory is _MISSING:
                 raise ConfigError(f"{where}: missing key ({_range_text(f.metadata)})")
+            continue
+        if _is_infinite(f.default) and data[name] == f.default:
+            kwargs[name] = f.default  # an infinite default ("no limit") may be written out
             continue
         value = _coerce(data[name], hints[name], where, source)
         _check_range(value, f.metadata, where)
@@ -208,18 +265,112 @@ class StrictLoader(_BaseLoader):  # type: ignore[misc]
     """YAML's safe loader (libyaml's C parser where installed) that refuses duplicate keys
     and reads ``1e-3`` as a number (YAML 1.1 wants ``1.0e-3``)."""
 
+    _tags: typing.ClassVar[dict[str, str]] = {}  # a memo of a pure function of the text
+
+    def resolve(self, kind: Any, value: Any, implicit: Any) -> Any:
+        """The tag of a node; plain scalars' tags are cached by text (the resolver's regular
+        expressions are the slow part of reading a large scene)."""
+        if kind is yaml.ScalarNode and implicit[0]:
+            tag = self._tags.get(value)
+            if tag is None:
+                tag = super().resolve(kind, value, implicit)
+                if len(self._tags) < _TAG_CACHE_SIZE:
+                    self._tags[value] = tag
+            return tag
+        return super().resolve(kind, value, implicit)
+
+
+_TAG_CACHE_SIZE = 1 << 16
+_STR, _INT, _FLOAT = ("tag:yaml.org,2002:str", "tag:yaml.org,2002:int",
+                      "tag:yaml.org,2002:float")
+_NULL, _BOOL = "tag:yaml.org,2002:null", "tag:yaml.org,2002:bool"
+_SEQ, _MAP = "tag:yaml.org,2002:seq", "tag:yaml.org,2002:map"
+_MERGE = "tag:yaml.org,2002:merge"
+_SIMPLE_INT = re.compile(r"[-+]?(?:0|[1-9][0-9]*)")
+_SIMPLE_FLOAT = re.compile(r"[-+]?[0-9]+\.[0-9]*(?:[eE][-+]?[0-9]+)?|[-+]?[0-9]+[eE][-+]?[0-9]+")
+
+
+class _Builder:
+    """Python objects from a composed YAML node tree, the safe constructor's way but in one
+    lean pass; a node reached twice (an alias) is built once and shared."""
+
+    def __init__(self, loader: Any) -> None:
+        self.loader = loader
+        self.memo: dict[int, Any] = {}
+
+    def build(self, node: Any) -> Any:
+        memo = self.memo.get(id(node), _MISSING)
+        if memo is not _MISSING:
+            return memo
+        tag = node.tag
+        if isinstance(node, yaml.ScalarNode):
+            out = self.scalar(node, tag)
+        elif isinstance(node, yaml.SequenceNode) and tag == _SEQ:
+            out = []
+            self.memo[id(node)] = out
+            out.extend(self.build(item) for item in node.value)
+        elif isinstance(node, yaml.MappingNode) and tag == _MAP:
+            out = {}
+            self.memo[id(node)] = out
+            self.mapping(node, out)
+        else:  # sets, ordered maps, !!binary...: the safe constructor's own way
+            out = self.loader.construct_object(node, deep=True)
+        self.memo[id(node)] = out
+        return out
+
+    def scalar(self, node: Any, tag: str) -> Any:
+        value = node.value
+        if tag == _STR:
+            return value
+        if tag == _FLOAT and _SIMPLE_FLOAT.fullmatch(value):
+            return float(value)
+        if tag == _INT and _SIMPLE_INT.fullmatch(value):
+            return int(value)
+        if tag == _NULL:
+            return None
+        if tag == _BOOL:
+            return self.loader.bool_values[value.lower()]
+        return self.loader.construct_object(node, deep=True)
+
+    def mapping(self, node: Any, out: dict[Any, Any]) -> None:
+        if any(key_node.tag == _MERGE for key_node, _ in node.value):
+            self.check_duplicates(node)
+            out.update(self.loader.construct_mapping(node, deep=True))
+            return
+        lines: dict[Any, int] = {}
+        for key_node, value_node in node.value:
+            key = self.build(key_node)
+            self.remember(lines, key, key_node, node)
+            out[key] = self.build(value_node)
+
+    def check_duplicates(self, node: Any) -> None:
+        lines: dict[Any, int] = {}
+        for key_node, _ in node.value:
+            if key_node.tag != _MERGE:
+                self.remember(lines, self.build(key_node), key_node, node)
+
+    @staticmethod
+    def remember(lines: dict[Any, int], key: Any, key_node: Any, node: Any) -> None:
+        line = key_node.start_mark.line + 1
+        try:
+            seen = key in lines
+        except TypeError:
+            raise yaml.constructor.ConstructorError(
+                "while constructing a mapping", node.start_mark,
+                "found an unhashable key", key_node.start_mark) from None
+        if seen:
+            raise yaml.constructor.ConstructorError(
+                None, None, f"duplicate key {key!r} (lines {lines[key]} and {line})",
+                key_node.start_mark)
+        lines[key] = line
+
 
 def _construct_mapping(loader: Any, node: Any, deep: bool = False) -> Any:
-    seen: dict[Any, int] = {}
-    for key_node, _ in node.value:
-        key = loader.construct_object(key_node, deep=deep)
-        line = key_node.start_mark.line + 1
-        if key in seen:
-            raise yaml.constructor.ConstructorError(
-                None, None, f"duplicate key {key!r} (lines {seen[key]} and {line})",
-                key_node.start_mark)
-        seen[key] = line
-    return loader.construct_mapping(node, deep=deep)
+    """A mapping, refusing a key given twice (both lines named): what ``yaml.load`` with
+    :class:`StrictLoader` uses; :func:`parse_yaml` builds mappings with ``_Builder``."""
+    out: dict[Any, Any] = {}
+    _Builder(loader).mapping(node, out)
+    return out
 
 
 StrictLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG,
@@ -232,8 +383,10 @@ StrictLoader.add_implicit_resolver(
 
 def parse_yaml(text: str, where: str) -> Any:
     """Parse YAML text strictly (see :class:`StrictLoader`); ConfigError naming ``where``."""
+    loader = StrictLoader(text)
     try:
-        return yaml.load(text, Loader=StrictLoader)
+        node = loader.get_single_node()
+        return None if node is None else _Builder(loader).build(node)
     except yaml.MarkedYAMLError as exc:
         mark = exc.problem_mark
         at = "" if mark is None else f"line {mark.line + 1}, column {mark.column + 1}: "
@@ -242,6 +395,10 @@ def parse_yaml(text: str, where: str) -> Any:
     except yaml.YAMLError as exc:
         flat = " ".join(str(exc).split())
         raise ConfigError(f"{where}: not valid YAML ({flat})") from None
+    except RecursionError:
+        raise ConfigError(f"{where}: not valid YAML: nested too deeply") from None
+    finally:
+        loader.dispose()
 
 
 def read_text_file(path: str | Path, what: str = "file") -> str:

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 from PIL import Image
@@ -108,3 +110,58 @@ def test_save_is_atomic_on_error(tmp_path):
     with pytest.raises(MapFileError, match="free_thresh"):
         save_map(grid, tmp_path / "m.yaml", occupied_thresh=0.2, free_thresh=0.5)
     assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("origin", ["[.nan, 0, 0]", "[0, .inf, 0]", "[0, 0, -.inf]"])
+def test_a_non_finite_origin_is_refused_naming_the_key(tmp_path, origin):
+    (tmp_path / "t.pgm").write_bytes(b"P5\n2 1\n255\n" + bytes(2))
+    y = tmp_path / "m.yaml"
+    y.write_text(f"image: t.pgm\nresolution: 0.1\norigin: {origin}\nnegate: 0\n"
+                 "occupied_thresh: 0.65\nfree_thresh: 0.25\n")
+    with pytest.raises(MapFileError, match=r"m\.yaml: origin must be three finite numbers"):
+        load_map(y)
+    y.write_text(y.read_text().replace(origin, "[0, 0, 0]").replace("0.1", ".nan"))
+    with pytest.raises(MapFileError, match=r"m\.yaml: resolution must be a finite number"):
+        load_map(y)
+
+
+def test_an_image_over_the_cell_limit_is_refused_before_it_is_read(tmp_path, monkeypatch):
+    # The header claims 10^6 x 10^6 pixels; the body is never read.
+    (tmp_path / "big.pgm").write_bytes(b"P5\n1000000 1000000\n255\n" + bytes(10))
+    y = tmp_path / "m.yaml"
+    y.write_text("image: big.pgm\nresolution: 0.1\norigin: [0, 0, 0]\nnegate: 0\n"
+                 "occupied_thresh: 0.65\nfree_thresh: 0.25\n")
+    with pytest.raises(MapFileError, match=r"big\.pgm: map image: 1000000 x 1000000 = 1e\+12 "
+                                           r"cells exceeds the limit of 5e\+07 cells"):
+        load_map(y)
+    monkeypatch.setenv("ACKERNAV_MAX_GRID_CELLS", "1")
+    with pytest.raises(MapFileError, match=r"limit of 1 cells.*ACKERNAV_MAX_GRID_CELLS"):
+        load_map(_write(tmp_path, [[0, 255]]))
+
+
+def test_the_yaml_is_renamed_into_place_after_its_image(tmp_path, monkeypatch):
+    import ackernav.io
+
+    old = OccupancyGrid(GEOM, np.zeros((23, 37), np.int8))
+    new = OccupancyGrid(GEOM, np.full((23, 37), 100, np.int8))
+    save_map(old, tmp_path / "m.yaml")
+    order = []
+    real_replace = ackernav.io.os.replace
+
+    def replace(src, dst):
+        order.append(Path(dst).name)
+        if Path(dst).suffix == ".yaml":
+            raise KeyboardInterrupt  # killed just before the YAML lands
+        real_replace(src, dst)
+
+    monkeypatch.setattr(ackernav.io.os, "replace", replace)
+    with pytest.raises(KeyboardInterrupt):
+        save_map(new, tmp_path / "m.yaml")
+    assert order == ["m.pgm", "m.yaml"]
+    # The old YAML is gone before the new image replaced the old one: no YAML pairs with an
+    # image it was not written with.
+    assert not (tmp_path / "m.yaml").exists()
+    monkeypatch.setattr(ackernav.io.os, "replace", real_replace)
+    save_map(new, tmp_path / "m.yaml")
+    assert np.array_equal(load_map(tmp_path / "m.yaml").data, new.data)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["m.pgm", "m.yaml"]

@@ -218,3 +218,38 @@ def test_contact_with_a_circle_is_exact() -> None:
         scene_from_mapping(data, source="t.yaml")
     data = _scene(start=[15.0 + 0.4 + 0.165 + 0.001, 2.0, 0.0])
     assert scene_from_mapping(data).start is not None
+
+
+@pytest.mark.parametrize("mutate, expected", [
+    (lambda d: d["obstacles"][1].update(radius_m=math.inf), r"obstacles\[1\].*radius_m: "
+                                                            r"expected a finite number, got inf"),
+    (lambda d: d["obstacles"][1].update(center=[math.nan, 2]), r"obstacles\[1\].*center\[0\]: "
+                                                               r"expected a finite number"),
+    (lambda d: d["obstacles"][2]["points"][0].__setitem__(1, -math.inf),
+     r"obstacles\[2\].*points\[0\]\[1\]: expected a finite number"),
+    (lambda d: d.update(bounds=[0, 0, math.inf, 10]), "bounds: expected four finite numbers"),
+    (lambda d: d.update(start=[6, math.nan, 0]), "start: expected a pose .* of finite numbers"),
+    (lambda d: d["goals"].update(g=[17, 5, math.inf]), "goals.g: .*finite numbers"),
+    (lambda d: d["obstacles"][0].update(center=[1.7e308, 8], size_m=[1e308, 1]),
+     r"obstacles\[0\].*not finite"),
+])
+def test_non_finite_numbers_are_refused_naming_the_key(tmp_path: Path, mutate: Any,
+                                                        expected: str) -> None:
+    data = _scene()
+    mutate(data)
+    path = tmp_path / "scene.yaml"
+    # yaml.safe_dump writes .nan / .inf, as a user would
+    path.write_text(yaml.safe_dump(data), encoding="utf-8")
+    with pytest.raises(ConfigError, match=expected) as info:
+        load_scene(path)
+    assert str(path) in str(info.value) and "\n" not in str(info.value)
+
+
+def test_too_many_obstacles_are_refused_before_any_is_built(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setenv("ACKERNAV_MAX_OBSTACLES", "3")
+    msg = _error(tmp_path, _scene())
+    assert "obstacles: 4 obstacles exceed the limit of 3" in msg
+    assert "--max-obstacles" in msg and "ACKERNAV_MAX_OBSTACLES" in msg
+    monkeypatch.setenv("ACKERNAV_MAX_OBSTACLES", "4")
+    assert len(load_scene(_write(tmp_path, _scene())).obstacles) == 4

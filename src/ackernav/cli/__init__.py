@@ -16,8 +16,15 @@ import re
 import sys
 from collections.abc import Sequence
 
-from ackernav.cli._common import Commands
+from ackernav.cli._common import Commands, positive_int
 from ackernav.errors import AckernavError
+from ackernav.limits import (
+    DEFAULT_MAX_GRID_CELLS,
+    DEFAULT_MAX_OBSTACLES,
+    GRID_CELLS_ENV,
+    OBSTACLES_ENV,
+    raised_limits,
+)
 
 __all__ = ["build_parser", "main"]
 
@@ -43,6 +50,12 @@ def build_parser() -> argparse.ArgumentParser:
         prog="ackernav",
         description="Navigation and parking for car-like robots (AgileX Hunter 2.0).")
     parser.add_argument("--version", action="version", version=f"ackernav {__version__}")
+    parser.add_argument("--max-grid-cells", type=positive_int, default=None, metavar="N",
+                        help="refuse grids and map images of more cells than this (default "
+                             f"{DEFAULT_MAX_GRID_CELLS:.0e}; also {GRID_CELLS_ENV})")
+    parser.add_argument("--max-obstacles", type=positive_int, default=None, metavar="N",
+                        help="refuse scenes with more obstacles than this (default "
+                             f"{DEFAULT_MAX_OBSTACLES}; also {OBSTACLES_ENV})")
     top = parser.add_subparsers(dest="command", metavar="COMMAND")
     commands = Commands(top)
     for name, help_text in GROUPS.items():
@@ -85,7 +98,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         parser.print_help(sys.stderr)
         return 2
     try:
-        rc = func(args)
+        with raised_limits(args.max_grid_cells, args.max_obstacles):
+            rc = func(args)
     except AckernavError as exc:
         print(f"ackernav: error: {exc}", file=sys.stderr)
         return 2

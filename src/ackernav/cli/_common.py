@@ -3,13 +3,14 @@
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 from typing import Any
 
 from ackernav.io import dumps
 
-__all__ = ["Commands", "add_bag_topic_arguments", "emit", "non_negative_float", "non_negative_int",
-           "positive_float"]
+__all__ = ["Commands", "add_bag_topic_arguments", "emit", "finite_float", "non_negative_float",
+           "non_negative_int", "positive_float", "positive_int"]
 
 
 class Commands:
@@ -75,6 +76,36 @@ def non_negative_int(text: str) -> int:
         raise argparse.ArgumentTypeError(f"expected a whole number >= 0, got {text!r}") from None
     if value < 0:
         raise argparse.ArgumentTypeError(f"must be >= 0 (0: all), got {value}")
+    return value
+
+
+def positive_int(text: str) -> int:
+    """An argparse type: a whole number >= 1 (``1e6`` is accepted for a million)."""
+    try:
+        value = int(text)
+    except ValueError:
+        try:
+            as_float = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(
+                f"expected a whole number >= 1, got {text!r}") from None
+        if not (math.isfinite(as_float) and as_float == int(as_float)):
+            raise argparse.ArgumentTypeError(
+                f"expected a whole number >= 1, got {text!r}") from None
+        value = int(as_float)
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be >= 1, got {text}")
+    return value
+
+
+def finite_float(text: str) -> float:
+    """An argparse type: any finite number (negative allowed)."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"must be a finite number, got {text}")
     return value
 
 

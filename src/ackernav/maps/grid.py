@@ -5,10 +5,14 @@ have zero yaw (Nav2 and slam_toolbox ignore map yaw as well)."""
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+
+from ackernav.errors import ConfigError
+from ackernav.limits import check_grid_cells
 
 __all__ = [
     "FREE_SPACE",
@@ -36,6 +40,21 @@ class GridGeometry:
     origin_x_m: float
     origin_y_m: float
     frame_id: str = "map"
+
+    def __post_init__(self) -> None:
+        where = f"grid in frame {self.frame_id!r}"
+        if not (math.isfinite(self.resolution_m) and self.resolution_m > 0.0):
+            raise ConfigError(f"{where}: resolution_m must be a finite number > 0, got "
+                              f"{self.resolution_m}")
+        if not (math.isfinite(self.origin_x_m) and math.isfinite(self.origin_y_m)):
+            raise ConfigError(f"{where}: the origin must be finite, got "
+                              f"({self.origin_x_m}, {self.origin_y_m})")
+        if self.width < 1 or self.height < 1:
+            raise ConfigError(f"{where}: width and height must be >= 1 cell, got "
+                              f"{self.width} x {self.height}")
+        check_grid_cells(self.width, self.height,
+                         f"{where} at {self.resolution_m} m a cell",
+                         "use a coarser resolution or a smaller area")
 
     def world_to_cell(self, xy: ArrayLike) -> NDArray[np.int64]:
         """Cells ``(..., 2)`` as (row, col) of points ``(..., 2)``; may be outside the grid."""

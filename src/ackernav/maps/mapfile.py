@@ -19,6 +19,7 @@ Round trips are exact for trinary, raw, and scale with free_thresh 0 and occupie
 
 from __future__ import annotations
 
+import math
 import os
 from pathlib import Path
 from typing import Any
@@ -28,6 +29,7 @@ from numpy.typing import NDArray
 
 from ackernav.errors import ConfigError, DependencyMissingError
 from ackernav.io import atomic_path
+from ackernav.limits import SizeLimitError, check_grid_cells
 from ackernav.maps.grid import GridGeometry, OccupancyGrid
 
 __all__ = ["MapFileError", "load_map", "read_image", "save_map"]
@@ -41,6 +43,14 @@ class MapFileError(ConfigError):
 
 
 # Images ---------------------------------------------------------------------------------
+def _check_image_size(path: Path, width: int, height: int) -> None:
+    """Refuse an image over the grid-cell limit before its pixels are read."""
+    try:
+        check_grid_cells(width, height, f"{path}: map image", "crop or downsample the map")
+    except SizeLimitError as exc:
+        raise MapFileError(str(exc)) from None
+
+
 def _read_pgm(path: Path) -> NDArray[np.float64]:
     """Gray levels in [0, 1] of a binary (P5) or ASCII (P2) PGM."""
     raw = path.read_bytes()
@@ -68,6 +78,7 @@ def _read_pgm(path: Path) -> NDArray[np.float64]:
         raise MapFileError(f"{path}: bad PGM header {tokens!r}") from None
     if width <= 0 or height <= 0 or not 0 < maxval < 65536:
         raise MapFileError(f"{path}: bad PGM size or maxval ({width} x {height}, {maxval})")
+    _check_image_size(path, width, height)
     if magic == b"P5":
         pos += 1  # the single whitespace after maxval
         dtype = np.dtype(">u2") if maxval > 255 else np.dtype(np.uint8)
@@ -101,6 +112,7 @@ def read_image(path: str | Path) -> tuple[NDArray[np.float64], NDArray[np.float6
         raise DependencyMissingError("pillow", "viz", f"reading the map image {p}") from None
     try:
         with Image.open(p) as opened:
+            _check_image_size(p, *opened.size)
             opened.load()
             img: Any = opened
             mode = img.mode
@@ -112,7 +124,7 @@ def read_image(path: str | Path) -> tuple[NDArray[np.float64], NDArray[np.float6
                 img = img.convert("RGBA")
             mode = img.mode
             arr = np.asarray(img)
-    except (OSError, ValueError) as exc:
+    except (OSError, ValueError, Image.DecompressionBombError) as exc:
         raise MapFileError(f"{p}: cannot read the image ({exc})") from None
     if mode in ("I;16", "I;16B", "I;16L", "I"):
         return (arr.astype(np.float64) / 65535.0)[..., None], None
@@ -153,6 +165,8 @@ def _number(doc: dict[str, Any], key: str, path: Path) -> float:
     v = doc[key]
     if isinstance(v, bool) or not isinstance(v, (int, float)):
         raise MapFileError(f"{path}: {key} must be a number, got {v!r}")
+    if not math.isfinite(v):
+        raise MapFileError(f"{path}: {key} must be a finite number, got {v!r}")
     return float(v)
 
 
@@ -192,6 +206,9 @@ def load_map(yaml_path: str | Path, frame_id: str = "map") -> OccupancyGrid:
     if not isinstance(origin, (list, tuple)) or len(origin) != 3 or not all(
             isinstance(v, (int, float)) and not isinstance(v, bool) for v in origin):
         raise MapFileError(f"{path}: origin must be [x, y, yaw], got {origin!r}")
+    if not all(math.isfinite(v) for v in origin):
+        raise MapFileError(f"{path}: origin must be three finite numbers [x, y, yaw], got "
+                           f"{list(origin)}")
     occupied = _number(doc, "occupied_thresh", path)
     free = _number(doc, "free_thresh", path)
     _check_thresholds(occupied, free, str(path))
@@ -244,8 +261,8 @@ def _decode(channels: NDArray[np.float64], alpha: NDArray[np.float64] | None, mo
 def save_map(grid: OccupancyGrid, yaml_path: str | Path, *, mode: str = "trinary",
              image_format: str = "pgm", occupied_thresh: float = 0.65,
              free_thresh: float = 0.25) -> Path:
-    """Write ``grid`` as map_saver does (image beside the YAML, both atomically); returns the
-    image path."""
+    """Write ``grid`` as map_saver does (image beside the YAML, both atomically, the YAML
+    renamed into place last); returns the image path."""
     path = Path(yaml_path)
     if mode not in _MODES:
         raise MapFileError(f"{path}: mode {mode!r} is not one of {', '.join(_MODES)}")
@@ -279,7 +296,13 @@ def save_map(grid: OccupancyGrid, yaml_path: str | Path, *, mode: str = "trinary
     meta = (f"image: {image_path.name}\nmode: {mode}\nresolution: {g.resolution_m!r}\n"
             f"origin: [{g.origin_x_m!r}, {g.origin_y_m!r}, 0.0]\nnegate: 0\n"
             f"occupied_thresh: {occupied_thresh!r}\nfree_thresh: {yaml_free!r}\n")
-    with atomic_path(image_path) as tmp_image, atomic_path(path) as tmp_yaml:
+    # Both files are written to temporaries first; then the old YAML goes, the image is
+    # renamed into place, and the YAML that names it comes last. A kill at any point leaves
+    # the old pair, no YAML, or the new pair: never a YAML beside a missing, older or newer
+    # image.
+    # (The contexts exit in reverse order: the image is renamed first, the YAML last.)
+    with atomic_path(path) as tmp_yaml, atomic_path(image_path) as tmp_image:
         _write_image(tmp_image, fmt, gray, alpha)
         tmp_yaml.write_text(meta, encoding="utf-8")
+        path.unlink(missing_ok=True)
     return image_path

@@ -16,6 +16,7 @@ from numpy.typing import NDArray
 from shapely.geometry.base import BaseGeometry
 
 from ackernav.errors import ConfigError
+from ackernav.limits import check_grid_cells
 from ackernav.maps._kernels import mark_circle, mark_polygon_rings
 from ackernav.maps.grid import GridGeometry, OccupancyGrid
 from ackernav.world.model import World
@@ -24,15 +25,24 @@ __all__ = ["grid_geometry_for", "rasterize_geometry", "rasterize_world"]
 
 
 def grid_geometry_for(bounds: tuple[float, float, float, float], resolution_m: float,
-                      frame_id: str = "map") -> GridGeometry:
-    """A grid with its origin at (xmin, ymin) covering ``bounds`` (xmin, ymin, xmax, ymax)."""
+                      frame_id: str = "map", what: str = "grid") -> GridGeometry:
+    """A grid with its origin at (xmin, ymin) covering ``bounds`` (xmin, ymin, xmax, ymax);
+    refused before anything is allocated if it exceeds the grid-cell limit (``what`` names
+    it in the message)."""
     xmin, ymin, xmax, ymax = (float(b) for b in bounds)
-    if not resolution_m > 0:
-        raise ConfigError(f"resolution_m must be > 0, got {resolution_m}")
+    if not (math.isfinite(resolution_m) and resolution_m > 0):
+        raise ConfigError(f"{what}: resolution_m must be a finite number > 0, got {resolution_m}")
+    if not all(math.isfinite(b) for b in (xmin, ymin, xmax, ymax)):
+        raise ConfigError(f"{what}: bounds {list(bounds)} must be finite")
     if not (xmax > xmin and ymax > ymin):
-        raise ConfigError(f"bounds {bounds} must have xmax > xmin and ymax > ymin")
-    width = max(1, math.ceil((xmax - xmin) / resolution_m - 1e-9))
-    height = max(1, math.ceil((ymax - ymin) / resolution_m - 1e-9))
+        raise ConfigError(f"{what}: bounds {list(bounds)} must have xmax > xmin and ymax > ymin")
+    fw, fh = (xmax - xmin) / resolution_m, (ymax - ymin) / resolution_m
+    check_grid_cells(math.ceil(fw - 1e-9) if math.isfinite(fw) else fw,
+                     math.ceil(fh - 1e-9) if math.isfinite(fh) else fh,
+                     f"{what} at {resolution_m} m a cell over {xmax - xmin:.6g} x "
+                     f"{ymax - ymin:.6g} m", "use a coarser resolution or a smaller scene")
+    width = max(1, math.ceil(fw - 1e-9))
+    height = max(1, math.ceil(fh - 1e-9))
     return GridGeometry(width, height, float(resolution_m), xmin, ymin, frame_id)
 
 
@@ -65,11 +75,13 @@ def rasterize_world(world: World, resolution_m: float = 0.05, padding_m: float =
                     bounds: tuple[float, float, float, float] | None = None,
                     t_s: float | None = None) -> OccupancyGrid:
     """Occupancy (100 occupied / 0 free, frame "map") of ``world``'s static obstacles (and its
-    agents at ``t_s``) over ``bounds`` or the world's bounds grown by ``padding_m``."""
+    agents at ``t_s``) over ``bounds`` or the world's bounds grown by ``padding_m``; a grid over
+    the cell limit is refused before it is allocated (:mod:`ackernav.limits`)."""
     if bounds is None:
         xmin, ymin, xmax, ymax = world.bounds
         bounds = (xmin - padding_m, ymin - padding_m, xmax + padding_m, ymax + padding_m)
-    geometry = grid_geometry_for(bounds, resolution_m)
+    geometry = grid_geometry_for(bounds, resolution_m,
+                                 what=f"{world.source}: map of scene {world.name!r}")
     occ = np.zeros((geometry.height, geometry.width), dtype=np.bool_)
     for ob in world.obstacles:
         rasterize_geometry(occ, geometry, ob.geometry, ob.radius_m)

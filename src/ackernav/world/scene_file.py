@@ -18,9 +18,10 @@ from ackernav.errors import ConfigError
 from ackernav.geometry.footprint import Footprint
 from ackernav.geometry.se2 import Pose2D
 from ackernav.io import atomic_write_text
+from ackernav.limits import check_obstacle_count
 from ackernav.world.elements import RowLayout, box_polygon, build_row, wall_polygon
 from ackernav.world.model import Agent, Obstacle, ParkingRow, Route, Slot, World
-from ackernav.world.validate import check_world
+from ackernav.world.validate import check_world, obstacle_bounds
 
 __all__ = ["load_scene", "save_scene", "scene_from_mapping", "scene_to_mapping"]
 
@@ -132,9 +133,12 @@ def _pose(v: Any, where: str) -> Pose2D:
     if not isinstance(v, list | tuple) or len(v) != 3:
         raise ConfigError(f"{where}: expected a pose [x, y, yaw], got {v!r}")
     try:
-        return Pose2D(float(v[0]), float(v[1]), float(v[2]))
-    except (TypeError, ValueError, IndexError):
-        raise ConfigError(f"{where}: expected a pose [x, y, yaw], got {v!r}") from None
+        x, y, yaw = (float(c) for c in v if not isinstance(c, bool | str))
+    except (TypeError, ValueError, OverflowError):
+        raise ConfigError(f"{where}: expected a pose [x, y, yaw] of numbers, got {v!r}") from None
+    if not all(math.isfinite(c) for c in (x, y, yaw)):
+        raise ConfigError(f"{where}: expected a pose [x, y, yaw] of finite numbers, got {v!r}")
+    return Pose2D(x, y, yaw)
 
 
 def _list(data: Mapping[str, Any], key: str, src: str) -> list[Any]:
@@ -159,6 +163,13 @@ def _polygon(points: tuple[Pt, ...], holes: tuple[tuple[Pt, ...], ...], where: s
 
 
 def _obstacle(spec: Any, name: str, where: str) -> Obstacle:
+    ob = _obstacle_shape(spec, name, where)
+    if not all(math.isfinite(b) for b in obstacle_bounds(ob)):
+        raise ConfigError(f"{where}: coordinates too large (the shape's extent is not finite)")
+    return ob
+
+
+def _obstacle_shape(spec: Any, name: str, where: str) -> Obstacle:
     if isinstance(spec, _PolygonSpec):
         return Obstacle(name, spec.kind, _polygon(spec.points, spec.holes, where))  # type: ignore[arg-type]
     if isinstance(spec, _BoxSpec):
@@ -210,6 +221,18 @@ def _occupancy(spec: _RowSpec, where: str) -> tuple[str, ...]:
         draws = np.random.default_rng(spec.seed).random(n)
         return tuple(who if d < p else "free" for d in draws)
     raise ConfigError(f"{where}.occupancy: expected a name, a list or {{random: p}}, got {occ!r}")
+
+
+def _row_obstacle_estimate(data: Mapping[str, Any]) -> int:
+    """Obstacles the generated rows will add (a kerb, a separator and an occupant a slot at
+    most), counted before any is built."""
+    total = 0
+    for item in _list(data, "parking_rows", "<scene>") if isinstance(data, Mapping) else []:
+        if isinstance(item, Mapping):
+            n = item.get("n_slots", len(item.get("slots") or ()))
+            if isinstance(n, int) and not isinstance(n, bool) and n > 0:
+                total += 3 * n + 1
+    return total
 
 
 def _row(item: Any, i: int, src: str) -> tuple[ParkingRow, list[Obstacle]]:
@@ -272,7 +295,9 @@ def scene_from_mapping(data: Any, source: str = "<scene>",
     name = data.get("name") or Path(src).stem
     obstacles: list[Obstacle] = []
     labels: dict[str, str] = {}
-    for i, item in enumerate(_list(data, "obstacles", src)):
+    items = _list(data, "obstacles", src)
+    check_obstacle_count(len(items) + _row_obstacle_estimate(data), f"{src}: obstacles")
+    for i, item in enumerate(items):
         el = _element("obstacles", i, item)
         kind = item.get("type") if isinstance(item, Mapping) else None
         if kind not in _OBSTACLE_SPECS:
@@ -324,9 +349,15 @@ def _bounds(value: Any, obstacles: list[Obstacle], rows: list[ParkingRow],
             src: str) -> tuple[float, float, float, float]:
     if value is not None:
         try:
+            if isinstance(value, str | bytes) or any(isinstance(v, bool | str) for v in value):
+                raise TypeError
             b = tuple(float(v) for v in value)
-        except (TypeError, ValueError):
-            raise ConfigError(f"{src}: bounds: expected [xmin, ymin, xmax, ymax]") from None
+        except (TypeError, ValueError, OverflowError):
+            raise ConfigError(f"{src}: bounds: expected [xmin, ymin, xmax, ymax], got "
+                              f"{value!r}") from None
+        if not all(math.isfinite(v) for v in b):
+            raise ConfigError(f"{src}: bounds: expected four finite numbers [xmin, ymin, xmax, "
+                              f"ymax], got {list(value)}")
         if len(b) != 4 or not (b[0] < b[2] and b[1] < b[3]):
             raise ConfigError(f"{src}: bounds: expected [xmin, ymin, xmax, ymax] with "
                               f"xmin < xmax and ymin < ymax, got {list(value)}")
@@ -334,7 +365,7 @@ def _bounds(value: Any, obstacles: list[Obstacle], rows: list[ParkingRow],
     xs: list[float] = []
     ys: list[float] = []
     for ob in obstacles:
-        x0, y0, x1, y1 = ob.shape(16).bounds
+        x0, y0, x1, y1 = obstacle_bounds(ob)
         xs += [x0, x1]
         ys += [y0, y1]
     for row in rows:
