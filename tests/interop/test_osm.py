@@ -58,3 +58,29 @@ def test_empty_bbox_and_unreadable_file(tmp_path):
         import_osm(bad)
     with pytest.raises(OsmImportError, match="file not found"):
         import_osm(tmp_path / "missing.osm")
+
+
+def test_a_whole_extract_without_bbox_is_refused_before_it_is_read(monkeypatch):
+    import ackernav.interop.osm as osm
+
+    def never(*args, **kwargs):
+        raise AssertionError("the file was read")
+
+    monkeypatch.setattr(osm, "_read", never)
+    from ackernav.limits import SizeLimitError
+
+    with pytest.raises(SizeLimitError,
+                       match=r"scene of 12486 x 24857 m .* exceeds the limit of 5e\+07 cells; "
+                             r"give --bbox") as info:
+        import_osm(PBF)
+    assert "--max-grid-cells" in str(info.value)
+
+
+def test_the_element_count_is_checked_before_anything_is_built(monkeypatch):
+    from ackernav.limits import SizeLimitError
+
+    monkeypatch.setenv("ACKERNAV_MAX_GRID_CELLS", str(10**10))
+    monkeypatch.setenv("ACKERNAV_MAX_OBSTACLES", "5")
+    with pytest.raises(SizeLimitError, match="buildings, trees and barriers: .* exceed the "
+                                             "limit of 5"):
+        import_osm(PBF)

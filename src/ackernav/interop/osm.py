@@ -137,6 +137,49 @@ def _free_start(obstacles: list[BaseGeometry], bounds: tuple[float, float, float
     raise OsmImportError("no free start pose in the box")
 
 
+#: Spacing of the lattice searched for a free start pose (metres).
+_START_LATTICE_M = 0.5
+
+
+def _check_size(where: str, box_ll: tuple[float, float, float, float], kx: float, ky: float,
+                elements: int | None = None) -> None:
+    """Refuse, before building anything, a box whose start-pose lattice (about
+    area / 0.25 m^2 points) or element count exceeds the size limits."""
+    from ackernav.limits import check_grid_cells, check_obstacle_count
+
+    w_m, h_m = (box_ll[3] - box_ll[1]) * kx, (box_ll[2] - box_ll[0]) * ky
+    check_grid_cells(w_m / _START_LATTICE_M, h_m / _START_LATTICE_M,
+                     f"{where}: scene of {w_m:.0f} x {h_m:.0f} m (start-pose search at "
+                     f"{_START_LATTICE_M} m)", "give --bbox minlat,minlon,maxlat,maxlon for a "
+                     "smaller box, or a smaller --scale")
+    if elements is not None:
+        check_obstacle_count(elements, f"{where}: buildings, trees and barriers")
+
+
+def _header_box(path: Path) -> tuple[float, float, float, float] | None:
+    """The (minlat, minlon, maxlat, maxlon) an extract's header declares, if any (cheap: no
+    data is read)."""
+    try:
+        import osmium
+
+        reader = osmium.io.Reader(str(path), osmium.osm.osm_entity_bits.NOTHING)
+        try:
+            b = reader.header().box()
+        finally:
+            reader.close()
+        if not b.valid():
+            return None
+        lo, hi = b.bottom_left, b.top_right
+        return float(lo.lat), float(lo.lon), float(hi.lat), float(hi.lon)
+    except (ImportError, RuntimeError, ValueError, OSError, AttributeError):
+        return None
+
+
+def _metres_per_degree(lat: float, scale: float) -> tuple[float, float]:
+    kx = math.radians(1.0) * _EARTH_RADIUS_M * math.cos(math.radians(lat)) * scale
+    return kx, math.radians(1.0) * _EARTH_RADIUS_M * scale
+
+
 def import_osm(path: str | Path, bbox: tuple[float, float, float, float] | None = None,
                *, scale: float = 1.0, tree_radius_m: float = 0.5,
                wall_thickness_m: float = 0.2, start_clearance_m: float = 1.0,
@@ -154,11 +197,16 @@ def import_osm(path: str | Path, bbox: tuple[float, float, float, float] | None 
         lat0, lon0, lat1, lon1 = bbox
         normalised = lat0 > lat1 or lon0 > lon1
         bbox = (min(lat0, lat1), min(lon0, lon1), max(lat0, lat1), max(lon0, lon1))
+    declared = bbox if bbox is not None else _header_box(p)
+    if declared is not None:  # refused before the file is read
+        _check_size(str(p), declared, *_metres_per_degree((declared[0] + declared[2]) / 2,
+                                                           scale))
     buildings, trees, lines, ext = _read(p, bbox)
     box_ll = bbox if bbox is not None else ext
     clat, clon = (box_ll[0] + box_ll[2]) / 2, (box_ll[1] + box_ll[3]) / 2
-    kx = math.radians(1.0) * _EARTH_RADIUS_M * math.cos(math.radians(clat)) * scale
-    ky = math.radians(1.0) * _EARTH_RADIUS_M * scale
+    kx, ky = _metres_per_degree(clat, scale)
+    _check_size(str(p), box_ll, kx, ky,
+                None if bbox is not None else len(buildings) + len(trees) + len(lines))
 
     def project(g: BaseGeometry) -> BaseGeometry:
         return shapely.transform(g, lambda c: np.column_stack(
