@@ -61,7 +61,7 @@ def test_empty_bbox_and_unreadable_file(tmp_path):
 
 
 def test_a_whole_extract_without_bbox_is_refused_before_it_is_read(monkeypatch):
-    import ackernav.interop.osm as osm
+    from ackernav.interop import osm
 
     def never(*args, **kwargs):
         raise AssertionError("the file was read")
@@ -81,6 +81,6 @@ def test_the_element_count_is_checked_before_anything_is_built(monkeypatch):
 
     monkeypatch.setenv("ACKERNAV_MAX_GRID_CELLS", str(10**10))
     monkeypatch.setenv("ACKERNAV_MAX_OBSTACLES", "5")
-    with pytest.raises(SizeLimitError, match="buildings, trees and barriers: .* exceed the "
-                                             "limit of 5"):
+    with pytest.raises(SizeLimitError, match=r"buildings, trees and barriers: .* exceed the "
+                                             r"limit of 5"):
         import_osm(PBF)

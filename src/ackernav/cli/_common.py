@@ -5,12 +5,13 @@ from __future__ import annotations
 import argparse
 import math
 import sys
+from collections.abc import Callable
 from typing import Any
 
 from ackernav.io import dumps
 
-__all__ = ["Commands", "add_bag_topic_arguments", "emit", "finite_float", "non_negative_float",
-           "non_negative_int", "positive_float", "positive_int"]
+__all__ = ["Commands", "add_bag_topic_arguments", "emit", "finite_float", "int_in",
+           "non_negative_float", "non_negative_int", "positive_float", "positive_int"]
 
 
 class Commands:
@@ -75,7 +76,7 @@ def non_negative_int(text: str) -> int:
     except ValueError:
         raise argparse.ArgumentTypeError(f"expected a whole number >= 0, got {text!r}") from None
     if value < 0:
-        raise argparse.ArgumentTypeError(f"must be >= 0 (0: all), got {value}")
+        raise argparse.ArgumentTypeError(f"must be >= 0, got {value}")
     return value
 
 
@@ -96,6 +97,23 @@ def positive_int(text: str) -> int:
     if value < 1:
         raise argparse.ArgumentTypeError(f"must be >= 1, got {text}")
     return value
+
+
+def int_in(lo: int, hi: int) -> Callable[[str], int]:
+    """An argparse type: a whole number in [lo, hi] (e.g. a picture's dpi, whose square sets
+    the image's memory)."""
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(
+                f"expected a whole number in {lo}..{hi}, got {text!r}") from None
+        if not lo <= value <= hi:
+            raise argparse.ArgumentTypeError(f"must be in {lo}..{hi}, got {value}")
+        return value
+
+    parse.__name__ = f"int in {lo}..{hi}"
+    return parse
 
 
 def finite_float(text: str) -> float:
@@ -122,7 +140,10 @@ def non_negative_float(text: str) -> float:
 
 def positive_float(text: str) -> float:
     """An argparse type: a finite number > 0."""
-    value = non_negative_float(text)
-    if value == 0.0:
-        raise argparse.ArgumentTypeError(f"must be > 0, got {text}")
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number > 0, got {text!r}") from None
+    if not (value > 0.0 and value != float("inf")):
+        raise argparse.ArgumentTypeError(f"must be a finite number > 0, got {text}")
     return value

@@ -7,7 +7,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from ackernav.cli._common import Commands, emit
+from ackernav.cli._common import Commands, emit, non_negative_int
 
 __all__ = ["register"]
 
@@ -19,7 +19,7 @@ def register(commands: Commands) -> None:
     p.add_argument("--scenario", default="public_parking_random1",
                    help="built-in name or scene file (default: public_parking_random1)")
     p.add_argument("--side", choices=("left", "right"), default="right")
-    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--seed", type=non_negative_int, default=0)
     p.add_argument("--pose-source", default="amcl",
                    choices=("amcl", "odometry", "ground_truth"))
     p.add_argument("--no-gif", action="store_true", help="skip the animation")

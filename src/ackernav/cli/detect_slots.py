@@ -10,7 +10,7 @@ from typing import Any
 
 import numpy as np
 
-from ackernav.cli._common import Commands, add_bag_topic_arguments, emit
+from ackernav.cli._common import Commands, add_bag_topic_arguments, emit, positive_float
 from ackernav.cli.park import add_trial_arguments, check_common_args, check_rows
 
 __all__ = ["register"]
@@ -45,7 +45,7 @@ def _detect_args(d: argparse.ArgumentParser) -> None:
     d.add_argument("--bag", default=None, help="replay a rosbag2 folder / .mcap / .db3 or a "
                    "ROS 1 .bag instead of driving the simulator")
     add_bag_topic_arguments(d, "with --bag: ")
-    d.add_argument("--scan-period-s", type=float, default=0.05,
+    d.add_argument("--scan-period-s", type=positive_float, default=0.05,
                    help="with --bag: feed at most one scan per period, as the live search "
                         "does at 20 Hz (0: every scan)")
     d.set_defaults(func=_detect, side_choices=("left", "right", "both"))

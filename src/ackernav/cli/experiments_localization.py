@@ -7,7 +7,7 @@ import argparse
 from collections.abc import Mapping
 from typing import Any
 
-from ackernav.cli._common import Commands, emit
+from ackernav.cli._common import Commands, emit, positive_float
 from ackernav.cli.experiments_seeds import add_seed_arguments
 
 __all__ = ["format_localization", "register"]
@@ -29,10 +29,10 @@ def register(commands: Commands) -> None:
                    help="closed loop: also run the tuned laser model (180 beams, sigma_hit "
                         "0.05, z_hit 0.9, z_rand 0.1, update_min_d 0.1) beside the stack's "
                         "own AMCL options, as closed_loop_tuned")
-    p.add_argument("--max-distance-m", type=float, default=40.0,
+    p.add_argument("--max-distance-m", type=positive_float, default=40.0,
                    help="motion models: evaluate the first D m of each route (default 40; "
                         "the closed loop drives the whole route)")
-    p.add_argument("--global-distance-m", type=float, default=20.0,
+    p.add_argument("--global-distance-m", type=positive_float, default=20.0,
                    help="global localisation: drive D m (default 20; converged = within "
                         "0.5 m / 10 deg to the end, reached within 10 m)")
     p.add_argument("--workers", type=int, default=None, help="processes (default: all cores)")

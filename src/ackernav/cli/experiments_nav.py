@@ -6,7 +6,7 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
-from ackernav.cli._common import Commands, emit
+from ackernav.cli._common import Commands, emit, positive_float
 from ackernav.cli.experiments_seeds import add_seed_arguments
 
 __all__ = ["register"]
@@ -17,7 +17,7 @@ def _common(p: argparse.ArgumentParser, output: str, trials: int, per: str) -> N
     p.add_argument("--pose-source", default="amcl",
                    help="ground_truth | odometry | amcl (default amcl)")
     p.add_argument("--noise", default="default", help="default | none | harsh")
-    p.add_argument("--max-time-s", type=float, default=None,
+    p.add_argument("--max-time-s", type=positive_float, default=None,
                    help="cap each trial's simulated time (default: 3x the planned path time)")
     p.add_argument("--workers", type=int, default=None, help="processes (default: all cores)")
     p.add_argument("-o", "--output", default=output, help="run folder (results.jsonl resumes)")

@@ -7,7 +7,7 @@ import argparse
 from collections.abc import Mapping
 from typing import Any
 
-from ackernav.cli._common import Commands, emit
+from ackernav.cli._common import Commands, emit, positive_float
 from ackernav.cli.experiments_seeds import add_seed_arguments
 
 __all__ = ["format_parking", "format_sweep", "register"]
@@ -34,7 +34,7 @@ def register(commands: Commands) -> None:
                         "1.0 m deep; report min_slot_length_95_m")
     p.add_argument("--experiments", default="",
                    help="comma-separated subset (empty_left, ..., corridor_left_object)")
-    p.add_argument("--max-time-s", type=float, default=None,
+    p.add_argument("--max-time-s", type=positive_float, default=None,
                    help="cap each trial's simulated time (default 180 s)")
     p.add_argument("--workers", type=int, default=None, help="processes (default: all cores)")
     p.add_argument("-o", "--output", default=None,

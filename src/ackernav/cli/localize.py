@@ -10,7 +10,7 @@ from typing import Any
 
 import numpy as np
 
-from ackernav.cli._common import Commands, emit
+from ackernav.cli._common import Commands, emit, non_negative_int, positive_float
 
 __all__ = ["register"]
 
@@ -29,8 +29,8 @@ def register(commands: Commands) -> None:
                    help="global localisation (particles over the free space)")
     p.add_argument("--model", default="ackermann", choices=sorted(_MODELS),
                    help="motion model (default ackermann)")
-    p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--max-distance-m", type=float, default=1e9,
+    p.add_argument("--seed", type=non_negative_int, default=0)
+    p.add_argument("--max-distance-m", type=positive_float, default=1e9,
                    help="stop after this much travel (default: the whole route)")
     p.add_argument("--drive-on", choices=("truth", "estimate"), default="truth",
                    help="pose the route follower steers on (default truth)")
@@ -42,7 +42,8 @@ def register(commands: Commands) -> None:
     p.add_argument("--scan-topic", default="/base_scan", help="scan topic in the bag")
     p.add_argument("--laser-pose", default="0,0,0",
                    help="laser in base_link x,y,yaw for the bag (default 0,0,0)")
-    p.add_argument("--max-scans", type=int, default=0, help="bag: use the first N scans")
+    p.add_argument("--max-scans", type=non_negative_int, default=0,
+                   help="bag: use the first N scans")
     p.add_argument("-o", "--output", required=True, help="run folder")
     p.add_argument("--json", action="store_true", help="print one JSON line")
     p.set_defaults(func=_run)

@@ -15,7 +15,7 @@ import sys
 import time
 from typing import Any
 
-from ackernav.cli._common import Commands, emit, non_negative_float
+from ackernav.cli._common import Commands, emit, non_negative_float, non_negative_int
 
 __all__ = ["register"]
 
@@ -37,7 +37,7 @@ def register(commands: Commands) -> None:
                    help="with --teleop: start pose x,y,yaw (default: the scene's)")
     p.add_argument("-o", "--output", required=True, help="map YAML to write (image beside it)")
     p.add_argument("--noise", default="default", choices=("default", "none", "harsh"))
-    p.add_argument("--seed", type=int, default=0, help="simulator seed")
+    p.add_argument("--seed", type=non_negative_int, default=0, help="simulator seed")
     p.add_argument("--profile", default="hunter2", help="robot profile name or YAML file")
     p.add_argument("--distance", type=non_negative_float, default=0.0,
                    help="stop after this many metres (0: the whole route)")

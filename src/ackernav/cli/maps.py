@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from ackernav.cli._common import Commands, emit
+from ackernav.cli._common import Commands, emit, non_negative_float, positive_float
 
 __all__ = ["register"]
 
@@ -15,8 +15,9 @@ def register(commands: Commands) -> None:
                          group="map")
     p.add_argument("scene", help="built-in scenario name or scene YAML file")
     p.add_argument("-o", "--output", required=True, help="map YAML to write")
-    p.add_argument("--resolution", type=float, default=0.05, help="metres per cell")
-    p.add_argument("--padding", type=float, default=1.0, help="free margin around the scene [m]")
+    p.add_argument("--resolution", type=positive_float, default=0.05, help="metres per cell")
+    p.add_argument("--padding", type=non_negative_float, default=1.0,
+                   help="free margin around the scene [m]")
     p.add_argument("--mode", choices=("trinary", "scale", "raw"), default="trinary")
     p.add_argument("--format", choices=("pgm", "png"), default="pgm", dest="image_format")
     p.add_argument("--json", action="store_true", help="print one JSON line")
@@ -27,8 +28,8 @@ def register(commands: Commands) -> None:
     s.add_argument("-o", "--output", required=True, help="PNG to write")
     s.add_argument("--costmap", action="store_true",
                    help="draw the inflated costmap over the map")
-    s.add_argument("--inflation-radius", type=float, default=0.55)
-    s.add_argument("--cost-scaling-factor", type=float, default=10.0)
+    s.add_argument("--inflation-radius", type=non_negative_float, default=0.55)
+    s.add_argument("--cost-scaling-factor", type=non_negative_float, default=10.0)
     s.add_argument("--robot", default="hunter2", help="robot profile for the footprint radii")
     s.add_argument("--json", action="store_true", help="print one JSON line")
     s.set_defaults(func=_show)

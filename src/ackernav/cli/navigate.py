@@ -12,7 +12,13 @@ import dataclasses
 from pathlib import Path
 from typing import Any
 
-from ackernav.cli._common import Commands, emit
+from ackernav.cli._common import (
+    Commands,
+    emit,
+    non_negative_float,
+    non_negative_int,
+    positive_float,
+)
 
 __all__ = ["register"]
 
@@ -33,7 +39,7 @@ def register(commands: Commands) -> None:
     p.add_argument("--preset", default=None, help="controller preset (thesis)")
     p.add_argument("--set", dest="params", action="append", default=[], metavar="KEY=VALUE",
                    help="controller option override (repeatable), e.g. lookahead_dist=0.8")
-    p.add_argument("--inflation-radius-m", type=float, default=None,
+    p.add_argument("--inflation-radius-m", type=non_negative_float, default=None,
                    help="costmap inflation radius (default: the stack's)")
     p.add_argument("--pose-source", default="amcl",
                    help="amcl | odometry | ground_truth (default amcl; ground_truth is for "
@@ -45,8 +51,8 @@ def register(commands: Commands) -> None:
     p.add_argument("--no-perturb", action="store_true",
                    help="start exactly at the start pose (no +-0.2 m / 5 deg perturbation)")
     p.add_argument("--profile", default="hunter2", help="robot profile name or YAML")
-    p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--max-time-s", type=float, default=None,
+    p.add_argument("--seed", type=non_negative_int, default=0)
+    p.add_argument("--max-time-s", type=positive_float, default=None,
                    help="cap the simulated time (default: 3x the planned path time)")
     p.add_argument("--gif", action="store_true", help="also write run.gif")
     p.add_argument("--map", dest="map_file", default=None,

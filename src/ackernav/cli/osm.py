@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from ackernav.cli._common import Commands, emit
+from ackernav.cli._common import Commands, emit, positive_float
 
 __all__ = ["register"]
 
@@ -16,10 +16,10 @@ def register(commands: Commands) -> None:
     p.add_argument("file", help=".osm, .osm.pbf or .osm.bz2 file")
     p.add_argument("-o", "--output", required=True, help="scene YAML to write")
     p.add_argument("--bbox", default=None, help="minlat,minlon,maxlat,maxlon")
-    p.add_argument("--scale", type=float, default=1.0,
+    p.add_argument("--scale", type=positive_float, default=1.0,
                    help="scale factor (the thesis used 0.5, i.e. 2:1)")
-    p.add_argument("--tree-radius", type=float, default=0.5, help="tree radius [scene m]")
-    p.add_argument("--wall-thickness", type=float, default=0.2,
+    p.add_argument("--tree-radius", type=positive_float, default=0.5, help="tree radius [scene m]")
+    p.add_argument("--wall-thickness", type=positive_float, default=0.2,
                    help="thickness of barriers, walls and fences [scene m]")
     p.add_argument("--name", default=None, help="scene name (default: the output file name)")
     p.add_argument("--json", action="store_true", help="print one JSON line")

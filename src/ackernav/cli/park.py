@@ -17,7 +17,7 @@ import math
 from pathlib import Path
 from typing import Any
 
-from ackernav.cli._common import Commands, emit
+from ackernav.cli._common import Commands, emit, non_negative_int, positive_float
 from ackernav.parking.slot_spec import check_slot_geometry, parse_slot
 
 __all__ = ["add_trial_arguments", "check_common_args", "check_rows", "parse_slot", "register"]
@@ -54,7 +54,7 @@ def register(commands: Commands) -> None:
                    "first free slot on the side)")
     u.add_argument("--slot", default=None, metavar="X,Y,YAW,LENGTH,DEPTH",
                    help="start in this slot instead (map frame)")
-    u.add_argument("--heading-tolerance-deg", type=float, default=5.0,
+    u.add_argument("--heading-tolerance-deg", type=positive_float, default=5.0,
                    help="final heading error allowed against the row (default 5)")
     u.add_argument("-o", "--output", default=None, help="run folder (summary.json, trace.npz, "
                    "run.png)")
@@ -77,8 +77,8 @@ def add_trial_arguments(p: argparse.ArgumentParser, note: str = "") -> None:
                    help=f"ground_truth | odometry | amcl (default amcl){note}")
     p.add_argument("--noise", default="default", help=f"default | none | harsh{note}")
     p.add_argument("--profile", default="hunter2", help="robot profile name or YAML")
-    p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--max-time-s", type=float, default=180.0,
+    p.add_argument("--seed", type=non_negative_int, default=0)
+    p.add_argument("--max-time-s", type=positive_float, default=180.0,
                    help="cap the simulated time (default 180)")
     p.add_argument("--json", action="store_true", help="print one JSON line")
 

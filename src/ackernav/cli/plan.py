@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from ackernav.cli._common import Commands, emit
+from ackernav.cli._common import Commands, emit, non_negative_float, positive_float
 
 __all__ = ["register"]
 
@@ -17,9 +17,9 @@ def register(commands: Commands) -> None:
     p.add_argument("--goal", required=True, help="x,y,yaw (m, m, rad)")
     p.add_argument("--reverse", action="store_true",
                    help="allow reversing (REEDS_SHEPP); default forward only (DUBIN)")
-    p.add_argument("--resolution", type=float, default=0.05, help="costmap cell size (m)")
+    p.add_argument("--resolution", type=positive_float, default=0.05, help="costmap cell size (m)")
     p.add_argument("--profile", default="hunter2", help="robot profile name or file")
-    p.add_argument("--inflation", type=float, default=0.7, help="inflation radius (m)")
+    p.add_argument("--inflation", type=non_negative_float, default=0.7, help="inflation radius (m)")
     p.add_argument("-o", "--output", default=None, help="write a PNG picture of the plan")
     p.add_argument("--json", action="store_true", help="print one JSON line")
     p.set_defaults(func=_plan)

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from ackernav.cli._common import Commands, emit
+from ackernav.cli._common import Commands, emit, int_in, non_negative_float
 
 __all__ = ["register"]
 
@@ -18,8 +18,8 @@ def register(commands: Commands) -> None:
                          group="scenario")
     s.add_argument("scenario", help="built-in scenario name or a YAML scene file")
     s.add_argument("-o", "--output", required=True, help="PNG file to write")
-    s.add_argument("--dpi", type=int, default=150, help="resolution (default 150)")
-    s.add_argument("--t", dest="t_s", type=float, default=0.0,
+    s.add_argument("--dpi", type=int_in(1, 1200), default=150, help="resolution (default 150)")
+    s.add_argument("--t", dest="t_s", type=non_negative_float, default=0.0,
                    help="time [s] at which to draw moving agents")
     s.add_argument("--json", action="store_true", help="print one JSON line")
     s.set_defaults(func=_show)

@@ -17,7 +17,7 @@ import time
 from pathlib import Path
 from typing import Any
 
-from ackernav.cli._common import Commands, emit
+from ackernav.cli._common import Commands, emit, positive_float
 
 __all__ = ["key_loop", "register"]
 
@@ -34,8 +34,8 @@ def register(commands: Commands) -> None:
     p.add_argument("--profile", default="hunter2", help="robot profile name or YAML file")
     p.add_argument("--start", default=None, help="start pose x,y,yaw (default: the scene's)")
     p.add_argument("--noise", default="default", choices=("default", "none", "harsh"))
-    p.add_argument("--rate-hz", type=float, default=20.0, help="control rate")
-    p.add_argument("--max-speed", type=float, default=None,
+    p.add_argument("--rate-hz", type=positive_float, default=20.0, help="control rate")
+    p.add_argument("--max-speed", type=positive_float, default=None,
                    help="speed limit of the keys in m/s (default: the profile's)")
     from ackernav.cli._robot import add_robot_arguments
     from ackernav.interop.foxglove.arguments import add_live_arguments
