@@ -83,7 +83,7 @@ def test_alpha_rules(tmp_path):
 def test_bad_inputs(tmp_path):
     y = _write(tmp_path, [[0, 255]])
     (tmp_path / "p.png").unlink()
-    with pytest.raises(MapFileError, match=r"p\.png: image file not found"):
+    with pytest.raises(MapFileError, match=r"p\.yaml: image 'p\.png': no such file"):
         load_map(y)
     for occ, free, msg in [(1.2, 0.25, "outside"), (0.65, -0.1, "outside"),
                            (0.3, 0.3, "below")]:

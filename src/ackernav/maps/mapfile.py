@@ -89,11 +89,15 @@ def _read_pgm(path: Path) -> NDArray[np.float64]:
                                f"{width} x {height} pixels ({len(body)} of {need} bytes)")
         values = np.frombuffer(body[:need], dtype=dtype).astype(np.float64)
     else:
-        values = np.array(raw[pos:].split(), dtype=np.float64)
+        try:
+            values = np.array(raw[pos:].split()[:width * height], dtype=np.float64)
+        except ValueError:
+            raise MapFileError(f"{path}: an ASCII PGM (P2) holds whole numbers only") from None
         if values.size < width * height:
             raise MapFileError(f"{path}: image data too short for its header's "
                                f"{width} x {height} pixels ({values.size} values)")
-        values = values[:width * height]
+    if values.size and not (0.0 <= values.min() and values.max() <= maxval):
+        raise MapFileError(f"{path}: pixel values outside 0..{maxval} (the header's maxval)")
     return (values / maxval).reshape(height, width)
 
 
@@ -199,6 +203,8 @@ def load_map(yaml_path: str | Path, frame_id: str = "map") -> OccupancyGrid:
     if not isinstance(image, str) or not image:
         raise MapFileError(f"{path}: 'image' must name the image file")
     image_path = Path(image) if os.path.isabs(image) else path.parent / image
+    if not image_path.is_file():
+        raise MapFileError(f"{path}: image {image!r}: no such file ({image_path})")
     resolution = _number(doc, "resolution", path)
     if not resolution > 0:
         raise MapFileError(f"{path}: resolution must be > 0, got {resolution}")

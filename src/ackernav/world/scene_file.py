@@ -300,7 +300,7 @@ def scene_from_mapping(data: Any, source: str = "<scene>",
     for i, item in enumerate(items):
         el = _element("obstacles", i, item)
         kind = item.get("type") if isinstance(item, Mapping) else None
-        if kind not in _OBSTACLE_SPECS:
+        if not isinstance(kind, str) or kind not in _OBSTACLE_SPECS:
             raise ConfigError(f"{src}: {el}: 'type' must be one of {', '.join(_OBSTACLE_SPECS)}, "
                               f"got {kind!r}")
         spec = from_mapping(_OBSTACLE_SPECS[kind], item, source=src, section=el)
