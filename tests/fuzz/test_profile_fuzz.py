@@ -60,8 +60,8 @@ def test_every_number_refuses_what_is_not_a_finite_number(tmp_path: Path,
                                                           leaf: tuple[str, ...]) -> None:
     for value in [*NOT_NUMBERS, -1e9, 1e300]:
         outcome, path = _load(tmp_path, _with(leaf, value))
-        check(FAMILY, outcome, invalid=not (value is None and leaf in NULLABLE), what=f"{leaf} = {value!r}",
-              names=[str(path)])
+        check(FAMILY, outcome, invalid=not (value is None and leaf in NULLABLE),
+              what=f"{leaf} = {value!r}", names=[str(path)])
         assert outcome.kind != "error" or leaf[-1] in outcome.detail or "length_m" in \
             outcome.detail or "steer" in outcome.detail, outcome.detail
 

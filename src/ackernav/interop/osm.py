@@ -105,7 +105,7 @@ def _read(path: Path, bbox: tuple[float, float, float, float] | None
 
     try:
         Handler().apply_file(str(path), locations=True)
-    except (RuntimeError, ValueError, OSError) as exc:
+    except (RuntimeError, ValueError, OSError, osmium.InvalidLocationError) as exc:
         raise OsmImportError(f"{path}: cannot read as OpenStreetMap data ({exc})") from None
     if not math.isfinite(ext[0]):
         raise OsmImportError(f"{path}: no OpenStreetMap nodes in the file")
