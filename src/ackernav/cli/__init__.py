@@ -42,11 +42,24 @@ GROUPS = {
 }
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse, refusing ``--option=--`` (argparse drops the ``--`` and hands the command
+    an empty list instead of a value)."""
+
+    def parse_known_args(self, args: Sequence[str] | None = None,  # type: ignore[override]
+                         namespace: argparse.Namespace | None = None
+                         ) -> tuple[argparse.Namespace, list[str]]:
+        for token in sys.argv[1:] if args is None else args:
+            if token.startswith("-") and token.endswith("=--"):
+                self.error(f"argument {token[:-3]}: expected a value after '=', got '--'")
+        return super().parse_known_args(args, namespace)
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The full parser with every discovered command registered."""
     from ackernav import __version__
 
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="ackernav",
         description="Navigation and parking for car-like robots (AgileX Hunter 2.0).")
     parser.add_argument("--version", action="version", version=f"ackernav {__version__}")

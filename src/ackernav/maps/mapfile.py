@@ -96,7 +96,7 @@ def _read_pgm(path: Path) -> NDArray[np.float64]:
         if values.size < width * height:
             raise MapFileError(f"{path}: image data too short for its header's "
                                f"{width} x {height} pixels ({values.size} values)")
-    if values.size and not (0.0 <= values.min() and values.max() <= maxval):
+    if values.size and not (values.min() >= 0.0 and values.max() <= maxval):
         raise MapFileError(f"{path}: pixel values outside 0..{maxval} (the header's maxval)")
     return (values / maxval).reshape(height, width)
 
