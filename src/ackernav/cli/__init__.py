@@ -59,7 +59,7 @@ def build_parser() -> argparse.ArgumentParser:
     """The full parser with every discovered command registered."""
     from ackernav import __version__
 
-    parser = _Parser(
+    parser: argparse.ArgumentParser = _Parser(
         prog="ackernav",
         description="Navigation and parking for car-like robots (AgileX Hunter 2.0).")
     parser.add_argument("--version", action="version", version=f"ackernav {__version__}")
