@@ -17,13 +17,15 @@ Example::
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import functools
+import gc
 import math
 import re
 import types
 import typing
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
 from pathlib import Path
 from typing import Any, TypeVar
 
@@ -381,12 +383,25 @@ StrictLoader.add_implicit_resolver(
     list("-+0123456789"))
 
 
+@contextlib.contextmanager
+def _no_cyclic_gc() -> Iterator[None]:
+    """Pause the cyclic garbage collector (reference counting still frees everything)."""
+    was = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if was:
+            gc.enable()
+
+
 def parse_yaml(text: str, where: str) -> Any:
     """Parse YAML text strictly (see :class:`StrictLoader`); ConfigError naming ``where``."""
     loader = StrictLoader(text)
     try:
-        node = loader.get_single_node()
-        return None if node is None else _Builder(loader).build(node)
+        with _no_cyclic_gc():  # millions of new small objects: the collector's scans of
+            node = loader.get_single_node()  # them took 3/4 of a 10^5-obstacle scene's parse
+            return None if node is None else _Builder(loader).build(node)
     except yaml.MarkedYAMLError as exc:
         mark = exc.problem_mark
         at = "" if mark is None else f"line {mark.line + 1}, column {mark.column + 1}: "

@@ -15,6 +15,7 @@ from functools import cached_property
 from typing import Any, Literal
 
 import numpy as np
+import shapely
 from numpy.typing import NDArray
 from shapely.geometry import Point, Polygon, box
 from shapely.geometry.base import BaseGeometry
@@ -245,14 +246,15 @@ class World:
     @cached_property
     def obstacle_tree(self) -> STRtree:
         """STRtree of the exact bounding boxes of ``obstacles`` (same order)."""
-        envelopes = []
-        for ob in self.obstacles:
+        env = np.zeros((len(self.obstacles), 4))
+        for k, ob in enumerate(self.obstacles):
             if ob.is_circle:
                 x, y, r = ob.geometry.x, ob.geometry.y, ob.radius_m
-                envelopes.append(box(x - r, y - r, x + r, y + r))
+                env[k] = (x - r, y - r, x + r, y + r)
             else:
-                envelopes.append(box(*ob.geometry.bounds))
-        return STRtree(envelopes)
+                env[k] = ob.geometry.bounds
+        # one vectorised call: building 10^5 boxes one by one took seconds
+        return STRtree(shapely.box(env[:, 0], env[:, 1], env[:, 2], env[:, 3]))
 
     def obstacles_near(self, geom: BaseGeometry, margin_m: float = 0.0) -> list[int]:
         """Sorted indices of the obstacles whose bounding box comes within ``margin_m`` of
