@@ -18,6 +18,7 @@ import contextlib
 import io
 import re
 import signal
+import threading
 import traceback
 from collections import Counter
 from collections.abc import Callable, Iterator, Sequence
@@ -53,6 +54,9 @@ def _time_limit(seconds: float) -> Iterator[None]:
     def alarm(signum: int, frame: Any) -> None:
         raise _Hang
 
+    if threading.current_thread() is not threading.main_thread():
+        yield  # signals reach the main thread only: no hang detection here
+        return
     old = signal.signal(signal.SIGALRM, alarm)
     signal.setitimer(signal.ITIMER_REAL, seconds)
     try:
