@@ -139,3 +139,13 @@ def test_a_valid_command_still_runs(tmp_path: Path) -> None:
                        "--resolution", "0.2", "--padding", "0"])
     check(FAMILY, outcome, invalid=False, what="map export lab_236")
     assert outcome.kind == "ok" and (tmp_path / "m.pgm").exists()
+
+
+def test_a_huge_inflation_radius_is_bounded_by_the_map(tmp_path: Path) -> None:
+    # The cost table once had (radius / resolution)^2 entries: 4e14 for 1e6 m.
+    assert run_cli(["map", "export", "lab_236", "-o", str(tmp_path / "m.yaml"),
+                    "--resolution", "0.2"]).kind == "ok"
+    outcome = run_cli(["map", "show", str(tmp_path / "m.yaml"), "-o", str(tmp_path / "m.png"),
+                       "--inflation-radius", "1e6"])
+    check(FAMILY, outcome, invalid=False, what="--inflation-radius 1e6")
+    assert outcome.kind == "ok"

@@ -53,3 +53,36 @@ def test_bad_input():
         inflate(np.zeros((5, 5), bool), 0.05, 0.5, 10.0, 0.3, np.zeros((4, 5), bool))
     with pytest.raises(ConfigError):
         inflate(np.zeros((5, 5), bool), 0.0, 0.5, 10.0, 0.3)
+
+
+def _brute_lut(res, radius, k, r_in, n):
+    from ackernav.maps.inflation import inflation_cost
+
+    return np.array([inflation_cost(np.sqrt(d2) * res if d2 else 0.0, radius, k, r_in)
+                     for d2 in range(n)], np.uint8)
+
+
+@pytest.mark.parametrize("res, radius, k, r_in", [
+    (0.05, 0.55, 10.0, 0.3725), (0.05, 3.0, 3.0, 0.3725), (0.1, 50.0, 10.0, 0.2),
+    (0.05, 2.0, 0.0, 0.3725), (0.025, 0.7, 1.0, 0.0)])
+def test_the_table_stops_only_where_every_cost_beyond_is_zero(res, radius, k, r_in):
+    from ackernav.maps.inflation import cost_lut
+
+    lut = cost_lut(res, radius, k, r_in)
+    n = int((radius / res) ** 2) + 50
+    brute = _brute_lut(res, radius, k, r_in, max(n, lut.size))
+    assert np.array_equal(lut, brute[:lut.size])
+    assert not brute[lut.size:].any()
+
+
+def test_a_huge_radius_inflates_like_the_grid_diagonal_without_a_huge_table():
+    from ackernav.maps.inflation import inflate
+
+    rng = np.random.default_rng(3)
+    lethal = rng.random((40, 60)) < 0.02
+    for k in (0.0, 10.0):
+        huge = inflate(lethal, 0.05, 1e6, k, 0.3)   # 4e14 entries before
+        diag = inflate(lethal, 0.05, 0.05 * np.hypot(40, 60), k, 0.3)
+        assert np.array_equal(huge, diag)
+        inf = inflate(lethal, 0.05, float("inf"), k, 0.3)
+        assert np.array_equal(inf, diag)
