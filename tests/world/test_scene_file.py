@@ -253,3 +253,13 @@ def test_too_many_obstacles_are_refused_before_any_is_built(
     assert "--max-obstacles" in msg and "ACKERNAV_MAX_OBSTACLES" in msg
     monkeypatch.setenv("ACKERNAV_MAX_OBSTACLES", "4")
     assert len(load_scene(_write(tmp_path, _scene())).obstacles) == 4
+
+
+def test_a_file_far_larger_than_the_limit_allows_is_refused_unread(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setenv("ACKERNAV_MAX_OBSTACLES", "2")  # 2000 bytes at most
+    path = tmp_path / "big.yaml"
+    path.write_text("#" * 3000 + "\n", encoding="utf-8")
+    with pytest.raises(ConfigError, match=r"big\.yaml: 3,001 bytes is more than a scene of the "
+                                          r"2-obstacle limit needs"):
+        load_scene(path)

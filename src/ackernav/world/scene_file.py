@@ -18,7 +18,7 @@ from ackernav.errors import ConfigError
 from ackernav.geometry.footprint import Footprint
 from ackernav.geometry.se2 import Pose2D
 from ackernav.io import atomic_write_text
-from ackernav.limits import check_obstacle_count
+from ackernav.limits import OBSTACLES_ENV, SizeLimitError, check_obstacle_count, max_obstacles
 from ackernav.world.elements import RowLayout, box_polygon, build_row, wall_polygon
 from ackernav.world.model import Agent, Obstacle, ParkingRow, Route, Slot, World
 from ackernav.world.validate import check_world, obstacle_bounds
@@ -383,8 +383,24 @@ def _bounds(value: Any, obstacles: list[Obstacle], rows: list[ParkingRow],
     return min(xs) - m, min(ys) - m, max(xs) + m, max(ys) + m
 
 
+#: Bytes a scene file may hold per obstacle of the obstacle limit before it is refused unread
+#: (a generated scene takes about 65 bytes an obstacle; hand-written ones more).
+_BYTES_PER_OBSTACLE = 1000
+
+
 def load_scene(path: str | Path, footprint: Footprint | None = None) -> World:
-    """Load and validate a YAML scene file."""
+    """Load and validate a YAML scene file; one far larger than a scene of the obstacle limit
+    is refused before it is read."""
+    try:
+        size = Path(path).stat().st_size
+    except OSError:
+        size = 0  # missing or unreadable: load_yaml says which
+    limit = max_obstacles()
+    if size > limit * _BYTES_PER_OBSTACLE:
+        raise SizeLimitError(
+            f"{path}: {size:,} bytes is more than a scene of the {limit}-obstacle limit "
+            f"needs ({_BYTES_PER_OBSTACLE} bytes an obstacle); raise the limit with 'ackernav "
+            f"--max-obstacles N COMMAND ...' or {OBSTACLES_ENV}=N")
     return scene_from_mapping(load_yaml(path), source=str(path), footprint=footprint)
 
 
