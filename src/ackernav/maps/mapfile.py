@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import math
 import os
+import warnings
 from pathlib import Path
 from typing import Any
 
@@ -115,7 +116,11 @@ def read_image(path: str | Path) -> tuple[NDArray[np.float64], NDArray[np.float6
     except ImportError:
         raise DependencyMissingError("pillow", "viz", f"reading the map image {p}") from None
     try:
-        with Image.open(p) as opened:
+        with warnings.catch_warnings():
+            # our own size check (the grid-cell limit) follows; Pillow's warning would repeat it
+            warnings.simplefilter("ignore", Image.DecompressionBombWarning)
+            opened = Image.open(p)
+        with opened:
             _check_image_size(p, *opened.size)
             opened.load()
             img: Any = opened
