@@ -4,6 +4,8 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
+from collections.abc import Iterator
 from typing import Any
 
 from ackernav.cli._common import (
@@ -51,6 +53,19 @@ def register(commands: Commands) -> None:
     g.set_defaults(func=_g2o)
 
 
+@contextlib.contextmanager
+def _map_of(source: str) -> Iterator[None]:
+    """Name the input when its map would exceed the grid-cell limit (a wild pose or range
+    stretches the map's extent)."""
+    from ackernav.limits import SizeLimitError
+
+    try:
+        yield
+    except SizeLimitError as exc:
+        raise SizeLimitError(f"{source}: the map of its scans: {exc} (a pose or range far "
+                             "from the rest?)") from None
+
+
 def _carmen(args: argparse.Namespace) -> int:
     import time
 
@@ -64,9 +79,9 @@ def _carmen(args: argparse.Namespace) -> int:
     if args.scans > 0:
         log = log.head(args.scans)
     t0 = time.perf_counter()
-    with Progress(len(log.scans), "slam") as bar:
+    with _map_of(args.file), Progress(len(log.scans), "slam") as bar:
         mapper = map_log(log, on_scan=lambda _k: bar.update())
-    grid = mapper.build_grid()
+        grid = mapper.build_grid()
     elapsed = time.perf_counter() - t0
     image = save_map(grid, args.output)
     if args.g2o:
@@ -140,12 +155,13 @@ def _bag(args: argparse.Namespace) -> int:
     scans = [s for s in scans if s.stamp_ns >= t_first
              and (t_last is None or s.stamp_ns <= t_last)]
     t0 = time.perf_counter()
-    with Progress(len(scans), "slam") as bar:
+    with _map_of(args.file), Progress(len(scans), "slam") as bar:
         mapper, used = map_records(scans, odom, offset, on_scan=lambda _k: bar.update())
     if not used.any():
         raise TopicNotFoundError(f"odometry ({odom_source}) in bag '{args.file}' does not "
                                  f"overlap the scans of '{args.scan}' in time")
-    grid = mapper.build_grid()
+    with _map_of(args.file):
+        grid = mapper.build_grid()
     elapsed = time.perf_counter() - t0
     image = save_map(grid, args.output)
     if args.picture:
