@@ -17,6 +17,11 @@ enough that it moves at most ``2 * agent_tol_m`` in one, standing at the part's 
 its radius grown by half that move: conservative, by at most ``agent_tol_m``. Only items the
 start footprint comes within the motion's reach of (the farthest any footprint point moves,
 ``|ds| + |dyaw| * circumscribed radius about base_link``) get the exact tests.
+
+Raster walls (a scene's walls from a map file) are tested on their cells, each a closed
+square (``sim/_raster_kernels.py``): at a pose every occupied square near the footprint, along
+an arc the same closed-form arc tests on the squares' exposed faces (those with free space
+across: a first touch lies on one). A contact names the ``map`` obstacle of the cell's tile.
 """
 
 from __future__ import annotations
@@ -34,7 +39,9 @@ from shapely.ops import nearest_points
 from ackernav.geometry.footprint import Footprint
 from ackernav.geometry.se2 import relative
 from ackernav.sim._kernels import footprint_hits, sweep_hits
+from ackernav.sim._raster_kernels import raster_footprint_hits, raster_sweep_hits
 from ackernav.sim.errors import SimError
+from ackernav.sim.raster import raster_geometry
 from ackernav.sim.scene import scene_geometry
 from ackernav.world.model import World
 
@@ -78,6 +85,8 @@ class CollisionChecker:
         self.agent_tol_m = agent_tol_m
         self.footprint = footprint
         self._geom = scene_geometry(world, cell_m)
+        self._raster = raster_geometry(world)
+        self._raster_base = self._geom.item_count + len(world.agents)  # first tile item
         self._fp = np.array([footprint.rear_m, footprint.front_m, footprint.width_m / 2.0])
         self._hits = np.empty(64, np.int64)
         self._at = np.zeros(3)
@@ -108,10 +117,18 @@ class CollisionChecker:
 
     def hit_items(self, pose: ArrayLike, t_s: float = 0.0) -> NDArray[np.int64]:
         """Kernel item numbers touching the footprint (segments, circles, then agents)."""
+        return self._hits[:self._hit_count(pose, t_s)].copy()
+
+    def _hit_count(self, pose: ArrayLike, t_s: float) -> int:
         g = self._geom
-        n = footprint_hits(np.asarray(pose, dtype=float), self._fp, g.segments, g.circles,
-                           self.agent_circles(t_s), g.cell_start, g.cell_items, g.grid, self._hits)
-        return self._hits[:n].copy()
+        at = np.asarray(pose, dtype=float)
+        n = int(footprint_hits(at, self._fp, g.segments, g.circles, self.agent_circles(t_s),
+                               g.cell_start, g.cell_items, g.grid, self._hits))
+        r = self._raster
+        if r is not None:
+            n = int(raster_footprint_hits(at, self._fp, r.cheb, r.grid, r.tiles, r.tile_cells,
+                                          self._raster_base, self._hits, n))
+        return n
 
     def hit_names(self, pose: ArrayLike, t_s: float = 0.0) -> set[str]:
         """Names of the obstacles and agents the fast test finds touching the footprint."""
@@ -119,14 +136,21 @@ class CollisionChecker:
 
     def item_names(self, items: NDArray[np.int64]) -> set[str]:
         """Names of the obstacles and agents behind kernel item numbers."""
-        g = self._geom
         out = set()
         for k in items.tolist():
-            if k >= g.item_count:
-                out.add(self.world.agents[k - g.item_count].name)
-            else:
-                out.add(self.world.obstacles[g.owner(k)].name)
+            what, idx = self._item_owner(k)
+            out.add(self.world.agents[idx].name if what == "agent"
+                    else self.world.obstacles[idx].name)
         return out
+
+    def _item_owner(self, k: int) -> tuple[str, int]:
+        """("obstacle", index into world.obstacles) or ("agent", index) of kernel item k."""
+        g = self._geom
+        if k >= self._raster_base and self._raster is not None:
+            return "obstacle", int(self._raster.tile_owner[k - self._raster_base])
+        if k >= g.item_count:
+            return "agent", k - g.item_count
+        return "obstacle", g.owner(k)
 
     def sweep_items(self, pose: PoseLike, ds_m: float, dyaw_rad: float,
                     agents0: NDArray[np.float64] | None = None,
@@ -157,16 +181,18 @@ class CollisionChecker:
         g, at, motion = self._geom, self._at, self._motion  # buffers: runs every physics step
         at[0], at[1], at[2] = pose
         motion[0], motion[1] = ds_m, dyaw_rad
-        return int(sweep_hits(at, motion, self._fp, g.segments, g.circles, a0, a1,
-                              g.cell_start, g.cell_items, g.grid, self._hits))
+        n = int(sweep_hits(at, motion, self._fp, g.segments, g.circles, a0, a1,
+                           g.cell_start, g.cell_items, g.grid, self._hits))
+        r = self._raster
+        if r is not None:
+            n = int(raster_sweep_hits(at, motion, self._fp, r.cheb, r.exposed, r.grid, r.tiles,
+                                      r.tile_cells, self._raster_base, self._hits, n))
+        return n
 
     def collides(self, pose: ArrayLike, t_s: float = 0.0) -> bool:
         """True if anything touches the footprint at ``pose`` at time ``t_s`` (the fast
         boundary test: a footprint wholly inside a polygon is found by ``contacts`` only)."""
-        g = self._geom
-        return footprint_hits(np.asarray(pose, dtype=float), self._fp, g.segments, g.circles,
-                              self.agent_circles(t_s), g.cell_start, g.cell_items, g.grid,
-                              self._hits) > 0
+        return self._hit_count(pose, t_s) > 0
 
     def contacts(self, pose: ArrayLike, t_s: float = 0.0) -> tuple[Contact, ...]:
         """Every obstacle or agent touching the footprint at ``pose``, one Contact each."""
@@ -182,15 +208,11 @@ class CollisionChecker:
         """One Contact per obstacle or agent behind kernel ``items`` (and per obstacle index
         in ``inside``), placed at the footprint at ``pose`` with agents at ``agents``: the
         overlap's centroid, else the footprint's point nearest to the obstacle."""
-        g = self._geom
         owners: dict[tuple[str, int], None] = {}
         for idx in inside or ():
             owners[("obstacle", idx)] = None
         for k in items.tolist():
-            if k >= g.item_count:
-                owners[("agent", k - g.item_count)] = None
-            else:
-                owners[("obstacle", g.owner(k))] = None
+            owners[self._item_owner(k)] = None
         if not owners:
             return ()
         fp = self.footprint.polygon_at(pose)

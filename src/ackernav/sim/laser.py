@@ -1,7 +1,10 @@
 """The simulated laser: exact ray casting of the World (agents included), noise, dropouts.
 
 Every beam is intersected exactly with the oriented polygon edges and circles near the laser
-(``sim/_kernels.py``); a scan is taken from one pose (no motion skew within a sweep).
+(``sim/_kernels.py``) and, where the scene has raster walls, with their occupied cells as
+closed squares (``sim/_raster_kernels.py``: a traversal that crosses free blocks in one step
+and the last cells one at a time); the nearer hit wins. A scan is taken from one pose (no
+motion skew within a sweep).
 """
 
 from __future__ import annotations
@@ -14,6 +17,8 @@ from ackernav.robot.interface import LaserScan
 from ackernav.robot.laser import LaserProfile
 from ackernav.robot.profile import LaserMount
 from ackernav.sim._kernels import scan_ranges
+from ackernav.sim._raster_kernels import raster_scan
+from ackernav.sim.raster import raster_geometry
 from ackernav.sim.noise import NoiseProfile
 from ackernav.sim.scene import scene_geometry
 from ackernav.world.model import World
@@ -25,11 +30,13 @@ class LaserSimulator:
     """Casts the beams of ``laser_profile`` mounted at ``mount`` on base_link in ``world``."""
 
     def __init__(self, world: World, mount: LaserMount, laser_profile: LaserProfile,
-                 cell_m: float = 2.0) -> None:
+                 cell_m: float = 2.0, cone_beams: int = 16) -> None:
         self.world = world
         self.laser = laser_profile
         self.mount = np.array([mount.x_m, mount.y_m, mount.yaw_rad])
         self._geom = scene_geometry(world, cell_m)
+        self._raster = raster_geometry(world)
+        self._cone = max(1, int(cone_beams))  # beams that cross the raster's free space as one
         a = laser_profile.angles()
         self._beam_cs = np.ascontiguousarray(np.stack([np.cos(a), np.sin(a)], axis=1))
         self._lp = np.array([laser_profile.angle_min_rad, laser_profile.angle_increment_rad,
@@ -57,8 +64,17 @@ class LaserSimulator:
         out = np.empty((lp.shape[0], self.laser.beams))
         g = self._geom
         agents = np.ascontiguousarray(self.agent_circles(t_s))
-        scan_ranges(lp, self._beam_cs, self._lp, g.segments, g.circles, agents, g.cell_start,
-                    g.cell_items, g.grid, out)
+        if self._raster is None:
+            scan_ranges(lp, self._beam_cs, self._lp, g.segments, g.circles, agents,
+                        g.cell_start, g.cell_items, g.grid, out)
+            return out
+        raster_scan(lp, self._beam_cs, self._lp, self._raster.cheb, self._raster.grid,
+                    self._cone, out)
+        if g.item_count or agents.shape[0]:  # objects and agents besides the walls
+            vec = np.empty_like(out)
+            scan_ranges(lp, self._beam_cs, self._lp, g.segments, g.circles, agents,
+                        g.cell_start, g.cell_items, g.grid, vec)
+            np.minimum(out, vec, out=out)  # +-inf mark the same order as the ranges
         return out
 
     def scan(self, pose_base: ArrayLike, t_s: float, rng: np.random.Generator | None = None,

@@ -51,7 +51,7 @@ def _oriented_edges(world: World) -> tuple[NDArray[np.float64], NDArray[np.int64
     rows: list[NDArray[np.float64]] = []
     owners: list[NDArray[np.int64]] = []
     for k, ob in enumerate(world.obstacles):
-        if ob.is_circle:
+        if ob.is_circle or ob.kind == "map":  # raster walls: their cells, sim/raster.py
             continue
         for poly in getattr(ob.geometry, "geoms", [ob.geometry]):
             good = orient(poly, 1.0)

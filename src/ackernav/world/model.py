@@ -1,9 +1,12 @@
 """The immutable ``World``: exact scene geometry, parking rows, moving agents, routes.
 
 Static obstacles are shapely polygons (boxes, buildings, walls as thick polylines, kerbs,
-separators, parked objects) or exact circles (trees, pillars), never a raster. Moving agents
-are circles that follow a polyline at a constant speed. Ray casting and collision checking
-read the flat arrays ``segments`` and ``circles`` built once at construction.
+separators, parked objects) or exact circles (trees, pillars). A scene may also take its walls
+from a map file (``raster_walls``, ``world/raster_walls.py``): its occupied cells are exact
+squares, seen by shapely as ``map`` obstacles (one per tile) and by the simulator's kernels as
+the cells themselves. Moving agents are circles that follow a polyline at a constant speed.
+Ray casting and collision checking read the flat arrays ``segments`` and ``circles`` built
+once at construction.
 """
 
 from __future__ import annotations
@@ -12,7 +15,7 @@ import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from functools import cached_property
-from typing import Any, Literal
+from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 from numpy.typing import NDArray
@@ -23,9 +26,13 @@ from shapely.strtree import STRtree
 from ackernav.errors import ConfigError
 from ackernav.geometry.se2 import Pose2D
 
+if TYPE_CHECKING:
+    from ackernav.world.raster_walls import RasterWalls
+
 __all__ = ["Agent", "Obstacle", "ParkingRow", "Route", "Slot", "World"]
 
-ObstacleKind = Literal["polygon", "box", "circle", "wall", "kerb", "separator", "parked"]
+ObstacleKind = Literal["polygon", "box", "circle", "wall", "kerb", "separator", "parked",
+                       "map"]
 Occupant = Literal["hunter", "car", "pillar"]
 
 
@@ -153,6 +160,7 @@ class World:
     goals: Mapping[str, Pose2D] = field(default_factory=dict)
     start: Pose2D | None = None
     source: str = field(default="<built-in>", compare=False)  # where it was loaded from
+    raster_walls: RasterWalls | None = None  # walls from a map file; its tiles in obstacles
 
     # Lookups ----------------------------------------------------------------------------
     def route(self, name: str) -> Route:

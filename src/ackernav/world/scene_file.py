@@ -4,6 +4,7 @@ parser for in-memory mappings (the built-in scenarios use it too). Schema: docs/
 from __future__ import annotations
 
 import math
+import os
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
@@ -20,6 +21,7 @@ from ackernav.geometry.se2 import Pose2D
 from ackernav.io import atomic_write_text
 from ackernav.world.elements import RowLayout, box_polygon, build_row, wall_polygon
 from ackernav.world.model import Agent, Obstacle, ParkingRow, Route, Slot, World
+from ackernav.world.raster_walls import RasterWalls, load_raster_walls, wall_tiles
 from ackernav.world.validate import check_world
 
 __all__ = ["load_scene", "save_scene", "scene_from_mapping", "scene_to_mapping"]
@@ -27,7 +29,7 @@ __all__ = ["load_scene", "save_scene", "scene_from_mapping", "scene_to_mapping"]
 Pt = tuple[float, float]
 P3 = tuple[float, float, float]
 _TOP_KEYS = ("name", "description", "bounds", "obstacles", "parking_rows", "agents", "start",
-             "goals", "routes")
+             "goals", "routes", "raster_walls")
 _OCCUPANTS = ("free", "hunter", "car", "pillar")
 _BOUNDS_MARGIN_M = 2.0
 
@@ -109,6 +111,15 @@ class _AgentSpec:
     radius_m: float = opt(0.3, gt=0.0)
     loop: bool = False
     start_delay_s: float = opt(0.0, ge=0.0)
+
+
+@dataclass(frozen=True)
+class _RasterWallsSpec:
+    map: str = opt(doc="Nav2 map YAML (image beside it), relative to the scene file's folder")
+    name: str = "walls"
+    unknown: str = opt("free", choices=("free", "occupied"))
+    occupied_min_percent: int = opt(65, ge=1, le=100)
+    tile_m: float = opt(2.0, gt=0.0)
 
 
 @dataclass(frozen=True)
@@ -260,6 +271,23 @@ def _unique(names: list[str], what: str, src: str) -> None:
         seen.add(n)
 
 
+def _raster_walls(item: Any, src: str) -> RasterWalls | None:
+    """The scene's walls from a map file, its path read against the scene file's folder."""
+    if item is None:
+        return None
+    spec = from_mapping(_RasterWallsSpec, item, source=src, section="raster_walls")
+    if not spec.map:
+        raise ConfigError(f"{src}: raster_walls.map: name the map YAML file")
+    base = Path(src).parent if Path(src).is_file() else Path.cwd()
+    path = (base / spec.map).resolve()
+    if not path.is_file():
+        raise ConfigError(f"{src}: raster_walls.map: map file {spec.map!r} not found "
+                          f"(looked for {path})")
+    return load_raster_walls(path, name=spec.name, unknown=spec.unknown,  # type: ignore[arg-type]
+                             occupied_min_percent=spec.occupied_min_percent,
+                             tile_m=spec.tile_m)
+
+
 def scene_from_mapping(data: Any, source: str = "<scene>",
                        footprint: Footprint | None = None) -> World:
     """Parse and validate a scene mapping (the YAML document) into a World."""
@@ -272,6 +300,7 @@ def scene_from_mapping(data: Any, source: str = "<scene>",
     name = data.get("name") or Path(src).stem
     obstacles: list[Obstacle] = []
     labels: dict[str, str] = {}
+    walls = _raster_walls(data.get("raster_walls"), src)
     for i, item in enumerate(_list(data, "obstacles", src)):
         el = _element("obstacles", i, item)
         kind = item.get("type") if isinstance(item, Mapping) else None
@@ -289,6 +318,10 @@ def scene_from_mapping(data: Any, source: str = "<scene>",
         for ob in extra:
             labels[ob.name] = f"{_element('parking_rows', i, item)} {ob.kind} {ob.name!r}"
         obstacles.extend(extra)
+    if walls is not None:
+        for ob in wall_tiles(walls):
+            labels[ob.name] = f"raster_walls (map {walls.map_path!r}) cells of tile {ob.name!r}"
+            obstacles.append(ob)
     _unique([o.name for o in obstacles], "obstacles", src)
     _unique([r.name for r in rows], "parking_rows", src)
     agents = []
@@ -308,9 +341,9 @@ def scene_from_mapping(data: Any, source: str = "<scene>",
     goals = {str(k): _pose(v, f"{src}: goals.{k}") for k, v in goals_in.items()}
     routes = {str(k): _route(str(k), v, src) for k, v in routes_in.items()}
     start = _pose(data["start"], f"{src}: start") if data.get("start") is not None else None
-    bounds = _bounds(data.get("bounds"), obstacles, rows, routes, start, src)
+    bounds = _bounds(data.get("bounds"), obstacles, rows, routes, start, src, walls)
     world = World(str(name), str(data.get("description", "")), bounds, tuple(obstacles),
-                  tuple(rows), tuple(agents), routes, goals, start, src)
+                  tuple(rows), tuple(agents), routes, goals, start, src, raster_walls=walls)
     if footprint is None:
         from ackernav.robot.profile import load_profile
 
@@ -321,7 +354,7 @@ def scene_from_mapping(data: Any, source: str = "<scene>",
 
 def _bounds(value: Any, obstacles: list[Obstacle], rows: list[ParkingRow],
             routes: Mapping[str, Route], start: Pose2D | None,
-            src: str) -> tuple[float, float, float, float]:
+            src: str, walls: RasterWalls | None = None) -> tuple[float, float, float, float]:
     if value is not None:
         try:
             b = tuple(float(v) for v in value)
@@ -334,6 +367,8 @@ def _bounds(value: Any, obstacles: list[Obstacle], rows: list[ParkingRow],
     xs: list[float] = []
     ys: list[float] = []
     for ob in obstacles:
+        if ob.kind == "map":
+            continue
         x0, y0, x1, y1 = ob.shape(16).bounds
         xs += [x0, x1]
         ys += [y0, y1]
@@ -346,9 +381,13 @@ def _bounds(value: Any, obstacles: list[Obstacle], rows: list[ParkingRow],
     poses += [start] if start is not None else []
     xs += [p.x for p in poses]
     ys += [p.y for p in poses]
+    m = _BOUNDS_MARGIN_M
+    if walls is not None:  # the whole map (no margin) and every other element (with one)
+        wx0, wy0, wx1, wy1 = walls.extent
+        return (min([wx0, *[x - m for x in xs]]), min([wy0, *[y - m for y in ys]]),
+                max([wx1, *[x + m for x in xs]]), max([wy1, *[y + m for y in ys]]))
     if not xs:
         raise ConfigError(f"{src}: bounds: the scene is empty; give bounds or some elements")
-    m = _BOUNDS_MARGIN_M
     return min(xs) - m, min(ys) - m, max(xs) + m, max(ys) + m
 
 
@@ -396,16 +435,25 @@ def scene_to_mapping(world: World) -> dict[str, Any]:
               for n, r in world.routes.items()}
     out: dict[str, Any] = {"name": world.name, "description": world.description,
                            "bounds": [float(b) for b in world.bounds],
-                           "obstacles": [_obstacle_out(o) for o in world.obstacles],
+                           "obstacles": [_obstacle_out(o) for o in world.obstacles
+                                         if o.kind != "map"],
                            "parking_rows": rows, "agents": agents,
                            "start": _p(world.start) if world.start is not None else None,
                            "goals": {n: _p(g) for n, g in world.goals.items()},
                            "routes": routes}
+    w = world.raster_walls
+    if w is not None:
+        out["raster_walls"] = {"map": w.map_path, "name": w.name, "unknown": w.unknown,
+                               "occupied_min_percent": w.occupied_min_percent,
+                               "tile_m": w.tile_m}
     return out
 
 
 def save_scene(world: World, path: str | Path) -> None:
     """Write ``world`` as a YAML scene file (atomically); it loads back equal."""
-    text = yaml.safe_dump(scene_to_mapping(world), sort_keys=False, default_flow_style=None,
-                          width=100)
+    data = scene_to_mapping(world)
+    if "raster_walls" in data:  # the map named from where the scene file goes
+        target = Path(path).resolve().parent
+        data["raster_walls"]["map"] = os.path.relpath(data["raster_walls"]["map"], target)
+    text = yaml.safe_dump(data, sort_keys=False, default_flow_style=None, width=100)
     atomic_write_text(path, f"# ackernav scene {world.name!r} (explicit form)\n" + text)
