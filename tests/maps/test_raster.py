@@ -70,3 +70,26 @@ def test_rasterize_world_bounds_padding_agents():
     assert (with_agent.data == 100).sum() > box_cells
     assert (rasterize_world(world, 0.1, bounds=(0.0, 0.0, 4.0, 3.0)).data == 100).sum() == \
         box_cells
+
+
+def test_raster_walls_give_their_own_cells_back():
+    from ackernav.world.raster_walls import RasterWalls, wall_tiles
+
+    rng = np.random.default_rng(0)
+    occ = rng.random((70, 90)) < 0.1
+    walls = RasterWalls("walls", occ, 0.05, -1.3, 0.35)
+    world = World("w", "", walls.extent, wall_tiles(walls), raster_walls=walls)
+    for pad in (0.0, 1.0, 0.35):  # whole cells of padding: the grids line up
+        grid = rasterize_world(world, 0.05, padding_m=pad)
+        k = round(pad / 0.05)
+        assert (grid.data == 100).sum() == occ.sum()
+        assert np.array_equal(grid.data[k:k + 70, k:k + 90] == 100, occ)
+    # another resolution: exactly the cells whose open squares meet an occupied square
+    coarse = rasterize_world(world, 0.08, padding_m=0.3)
+    union = shapely.union_all([t.geometry for t in world.obstacles])
+    g = coarse.geometry
+    r, c = np.mgrid[0:g.height, 0:g.width]
+    x0, y0 = g.origin_x_m + c * 0.08, g.origin_y_m + r * 0.08
+    eps = 1e-9  # the open square, shrunk a hair so that touching borders do not count
+    cells = shapely.box(x0 + eps, y0 + eps, x0 + 0.08 - eps, y0 + 0.08 - eps)
+    assert np.array_equal(coarse.data == 100, shapely.intersects(cells, union))

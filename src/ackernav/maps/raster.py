@@ -4,7 +4,10 @@ Rule: a cell is occupied (100) iff its open square (the cell without its border)
 obstacle (polygon, wall, exact circle, and moving agents at ``t_s`` when given); free (0)
 otherwise. A shape that only touches a cell's border does not occupy it. For polygons this
 is "the boundary crosses the open cell or the cell centre is inside"; for circles "the
-distance from the centre to the cell square is below the radius".
+distance from the centre to the cell square is below the radius". Raster walls (a scene's
+walls from a map file) are marked from their cells directly by the same rule (a grid cell is
+occupied iff its open square meets an occupied closed square), in integer arithmetic where
+the grids line up: a grid of the map's own resolution and alignment gets its cells exactly.
 """
 
 from __future__ import annotations
@@ -19,8 +22,11 @@ from ackernav.errors import ConfigError
 from ackernav.maps._kernels import mark_circle, mark_polygon_rings
 from ackernav.maps.grid import GridGeometry, OccupancyGrid
 from ackernav.world.model import World
+from ackernav.world.raster_walls import RasterWalls
 
-__all__ = ["grid_geometry_for", "rasterize_geometry", "rasterize_world"]
+__all__ = ["grid_geometry_for", "mark_raster_walls", "rasterize_geometry", "rasterize_world"]
+
+_SNAP = 1e-9  # cell-index round-off below which two grids' lines are the same line
 
 
 def grid_geometry_for(bounds: tuple[float, float, float, float], resolution_m: float,
@@ -61,6 +67,37 @@ def rasterize_geometry(out: NDArray[np.bool_], geometry: GridGeometry, geom: Bas
         mark_polygon_rings(out, np.ascontiguousarray(seg))
 
 
+def _overlap_range(n_out: int, out_origin: float, out_res: float, src_origin: float,
+                   src_res: float) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+    """Per output cell (along one axis), the first and one-past-last source cell whose
+    closed interval meets the output cell's open interval."""
+    def index(edge: NDArray[np.float64]) -> NDArray[np.float64]:
+        q = (edge - src_origin) / src_res
+        r = np.rint(q)
+        return np.where(np.abs(q - r) < _SNAP, r, q)
+
+    j = np.arange(n_out, dtype=float)
+    lo = np.floor(index(out_origin + j * out_res)).astype(np.int64)
+    hi = np.ceil(index(out_origin + (j + 1) * out_res)).astype(np.int64)
+    return lo, hi
+
+
+def mark_raster_walls(out: NDArray[np.bool_], geometry: GridGeometry, walls: RasterWalls) -> None:
+    """Set the cells of ``out`` whose open squares meet an occupied square of ``walls``."""
+    occ = walls.occupied
+    h, w = occ.shape
+    sat = np.zeros((h + 1, w + 1), np.int64)  # summed-area table of the occupied cells
+    sat[1:, 1:] = np.cumsum(np.cumsum(occ, axis=0), axis=1)
+    c0, c1 = _overlap_range(geometry.width, geometry.origin_x_m, geometry.resolution_m,
+                            walls.origin_x_m, walls.resolution_m)
+    r0, r1 = _overlap_range(geometry.height, geometry.origin_y_m, geometry.resolution_m,
+                            walls.origin_y_m, walls.resolution_m)
+    c0, c1 = np.clip(c0, 0, w), np.clip(c1, 0, w)
+    r0, r1 = np.clip(r0, 0, h), np.clip(r1, 0, h)
+    count = (sat[r1][:, c1] - sat[r0][:, c1] - sat[r1][:, c0] + sat[r0][:, c0])
+    out |= count > 0
+
+
 def rasterize_world(world: World, resolution_m: float = 0.05, padding_m: float = 1.0,
                     bounds: tuple[float, float, float, float] | None = None,
                     t_s: float | None = None) -> OccupancyGrid:
@@ -72,7 +109,10 @@ def rasterize_world(world: World, resolution_m: float = 0.05, padding_m: float =
     geometry = grid_geometry_for(bounds, resolution_m)
     occ = np.zeros((geometry.height, geometry.width), dtype=np.bool_)
     for ob in world.obstacles:
-        rasterize_geometry(occ, geometry, ob.geometry, ob.radius_m)
+        if ob.kind != "map":  # the raster walls' tiles: marked from their cells below
+            rasterize_geometry(occ, geometry, ob.geometry, ob.radius_m)
+    if world.raster_walls is not None:
+        mark_raster_walls(occ, geometry, world.raster_walls)
     if t_s is not None:
         from shapely.geometry import Point
 

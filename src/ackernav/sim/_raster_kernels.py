@@ -19,7 +19,7 @@ import numpy as np
 from numba import njit
 from numpy.typing import NDArray
 
-from ackernav.sim._kernels import _seg_box, _segment_sweep, _pose_after, _MAX_PIECE_RAD
+from ackernav.sim._kernels import _MAX_PIECE_RAD, _pose_after, _seg_box, _segment_sweep
 
 __all__ = ["raster_footprint_hits", "raster_scan", "raster_sweep_hits"]
 

@@ -18,8 +18,8 @@ from ackernav.robot.laser import LaserProfile
 from ackernav.robot.profile import LaserMount
 from ackernav.sim._kernels import scan_ranges
 from ackernav.sim._raster_kernels import raster_scan
-from ackernav.sim.raster import raster_geometry
 from ackernav.sim.noise import NoiseProfile
+from ackernav.sim.raster import raster_geometry
 from ackernav.sim.scene import scene_geometry
 from ackernav.world.model import World
 

@@ -40,7 +40,8 @@ def chebyshev_cells(occupied: NDArray[np.bool_]) -> NDArray[np.uint8]:
     """Chebyshev distance in cells from every cell to the nearest occupied one, capped."""
     if not occupied.any():
         return np.full(occupied.shape, _CHEB_CAP, np.uint8)
-    d = distance_transform_cdt(~occupied, metric="chessboard")
+    d: NDArray[np.int64] = np.asarray(distance_transform_cdt(~occupied, metric="chessboard"),
+                                      dtype=np.int64)
     return np.minimum(d, _CHEB_CAP).astype(np.uint8)
 
 

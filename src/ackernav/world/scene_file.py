@@ -382,10 +382,9 @@ def _bounds(value: Any, obstacles: list[Obstacle], rows: list[ParkingRow],
     xs += [p.x for p in poses]
     ys += [p.y for p in poses]
     m = _BOUNDS_MARGIN_M
-    if walls is not None:  # the whole map (no margin) and every other element (with one)
+    if walls is not None:  # the whole map, grown (without a margin) to what lies outside it
         wx0, wy0, wx1, wy1 = walls.extent
-        return (min([wx0, *[x - m for x in xs]]), min([wy0, *[y - m for y in ys]]),
-                max([wx1, *[x + m for x in xs]]), max([wy1, *[y + m for y in ys]]))
+        return min([wx0, *xs]), min([wy0, *ys]), max([wx1, *xs]), max([wy1, *ys])
     if not xs:
         raise ConfigError(f"{src}: bounds: the scene is empty; give bounds or some elements")
     return min(xs) - m, min(ys) - m, max(xs) + m, max(ys) + m
