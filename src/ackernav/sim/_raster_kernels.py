@@ -23,6 +23,8 @@ from ackernav.sim._kernels import _MAX_PIECE_RAD, _pose_after, _seg_box, _segmen
 
 __all__ = ["raster_footprint_hits", "raster_scan", "raster_sweep_hits"]
 
+_STRIDE = 4  # every 4th beam cast from the origin (in cones), the others between two of them
+
 F64 = NDArray[np.float64]
 I64 = NDArray[np.int64]
 U8 = NDArray[np.uint8]
@@ -86,9 +88,10 @@ def _cast_from(u0: float, v0: float, dx: float, dy: float, t_free: float, t_max:
     iy = int(math.floor(v0 + t_free * dy))
     if ix < 0 or ix >= w or iy < 0 or iy >= h:  # left the grid (convex) with nothing met
         return np.inf if 0.0 <= u0 < w and 0.0 <= v0 < h else -1.0
-    if cheb[iy, ix] == 0:
+    d = int(cheb[iy, ix])
+    if d == 0:
         return -1.0
-    return _march(u0, v0, dx, dy, t_free, t_max, ix, iy, cheb, w, h)
+    return _march(u0, v0, dx, dy, t_free, t_max, ix, iy, d, cheb, w, h)
 
 
 @njit(cache=True)
@@ -126,19 +129,20 @@ def _cast(u0: float, v0: float, dx: float, dy: float, t_free: float, t_max: floa
         return _along_line(u0, int(v0), sx, ix, t1, inv_x, cheb, w, h)
     if dx == 0.0 and u0 == math.floor(u0):
         return _along_line(v0, int(u0), sy, iy, t1, inv_y, cheb.T, h, w)
-    return _march(u0, v0, dx, dy, t0, t1, ix, iy, cheb, w, h)
+    return _march(u0, v0, dx, dy, t0, t1, ix, iy, int(cheb[iy, ix]), cheb, w, h)
 
 
 @njit(cache=True)
 def _march(u0: float, v0: float, dx: float, dy: float, t: float, t1: float, ix: int, iy: int,
-           cheb: U8, w: int, h: int) -> float:  # pragma: no cover - numba
-    """The traversal from cell (ix, iy), which the ray occupies at ``t``, up to ``t1``."""
+           d0: int, cheb: U8, w: int, h: int) -> float:  # pragma: no cover - numba
+    """The traversal from cell (ix, iy), which the ray occupies at ``t`` and whose distance
+    ``d0`` the caller has read, up to ``t1``."""
     sx = 1 if dx > 0.0 else -1
     sy = 1 if dy > 0.0 else -1
     inv_x = 1.0 / dx if dx != 0.0 else np.inf
     inv_y = 1.0 / dy if dy != 0.0 else np.inf
+    d = d0
     while True:
-        d = int(cheb[iy, ix])
         if d == 0:
             return t
         # exit faces of the free block centred on (ix, iy): d - 1 cells beyond it each way
@@ -162,6 +166,7 @@ def _march(u0: float, v0: float, dx: float, dy: float, t: float, t1: float, ix: 
                 return t
         if t > t1 or ix < 0 or ix >= w or iy < 0 or iy >= h:
             return np.inf
+        d = int(cheb[iy, ix])
 
 
 @njit(cache=True)
@@ -191,10 +196,15 @@ def raster_scan(poses: F64, beam_cs: F64, lp: F64, cheb: U8, gp: F64, cone: int,
     ``beam_cs`` is ``(B, 2)`` cos/sin of beam angles ``increment`` apart in the laser frame,
     ``lp`` is ``(angle_min, increment, range_max, range_min)`` as for ``scan_ranges``.
 
-    Beams go out in bundles of ``cone`` neighbours: a bundle steps through the free blocks
-    as one cone (``_cone_step``) while the blocks are wide enough for all its rays, then
-    splits in two; a single beam finishes with the exact traversal from where its cone got
-    to (known free so far), so every hit is the exact entry into the first square.
+    The even beams go out in bundles of ``cone`` (every other beam): a bundle steps through
+    the free blocks as one cone (``_cone_step``) while the blocks are wide enough for all its
+    rays, then splits in two; a single beam finishes with the exact traversal from where its
+    cone got to (known free so far). Each odd beam then starts where its two neighbours' hits
+    r-, r+ (cell units, a cell a unit square) show it free: a square it meets at t either
+    reaches a neighbour's ray, at s >= min(r-, r+) and within the square's diameter sqrt(2)
+    of t, or lies between the two rays, whose wedge of half-angle ``increment`` holds a unit
+    square only beyond 1 / (2 sin increment) - sqrt(2) / 2. Every hit is the exact entry
+    into the first square.
     """
     nb = beam_cs.shape[0]
     cell = gp[2]
@@ -214,10 +224,25 @@ def raster_scan(poses: F64, beam_cs: F64, lp: F64, cheb: U8, gp: F64, cone: int,
             dxs[i] = beam_cs[i, 0] * c - beam_cs[i, 1] * s
             dys[i] = beam_cs[i, 1] * c + beam_cs[i, 0] * s
         inside = 0.0 <= u0 < w and 0.0 <= v0 < h
-        for first in range(0, nb, cone):
-            stack[0, 0], stack[0, 1] = first, min(first + cone, nb) - 1
+        top_dx, top_dy, top_raw = dxs[::_STRIDE], dys[::_STRIDE], raw[::_STRIDE]
+        nt = top_raw.shape[0]
+        for first in range(0, nt, cone):
+            stack[0, 0], stack[0, 1] = first, min(first + cone, nt) - 1
             stack_t[0] = 0.0
-            _bundle(u0, v0, dxs, dys, inc, inside, t_max, cheb, w, h, stack, stack_t, raw)
+            _bundle(u0, v0, top_dx, top_dy, _STRIDE * inc, inside, t_max, cheb, w, h, stack,
+                    stack_t, top_raw)
+        gap = _STRIDE // 2
+        while gap >= 1:  # each beam between two cast ones, gap beams either side
+            wedge = 0.0
+            if 0.0 < gap * inc < 0.25 * math.pi:
+                wedge = 0.5 / math.sin(gap * inc) - 0.5 * math.sqrt(2.0)
+            for i in range(gap, nb, 2 * gap):
+                free = 0.0
+                if i + gap < nb and inside:
+                    near = min(min(raw[i - gap], raw[i + gap]), t_max) - math.sqrt(2.0)
+                    free = (1.0 - 1e-12) * min(near, wedge)
+                raw[i] = _cast(u0, v0, dxs[i], dys[i], free, t_max, cheb, w, h)
+            gap //= 2
         for i in range(nb):
             r = raw[i] * cell
             if r > lp[2]:
