@@ -131,7 +131,7 @@ def _raster_maps(args: argparse.Namespace, folder: Path) -> list[tuple[str, Path
 
 def _f1tenth() -> Any:
     try:
-        from f110_gym.envs.laser_models import ScanSimulator2D  # type: ignore[import-not-found]
+        from f110_gym.envs.laser_models import ScanSimulator2D
     except ImportError:
         from ackernav.errors import AckernavError
 
@@ -189,10 +189,11 @@ def _raster(args: argparse.Namespace, profile: Any, laser: Any) -> dict[str, Any
             for prefix, las, mount in lasers:
                 sim = LaserSimulator(world, mount, las)
                 sim.ranges(poses[:1])
-                ms = median_ms(lambda sim=sim: sim.ranges(poses), repeats=args.repeats,
-                               warmup=1)
-                one_ms = median_ms(lambda sim=sim: [sim.ranges(p[None]) for p in poses],
-                                   repeats=max(1, args.repeats // 2), warmup=0)
+                ms = median_ms(lambda sim=sim, poses=poses: sim.ranges(poses),
+                               repeats=args.repeats, warmup=1)
+                one_ms = median_ms(
+                    lambda sim=sim, poses=poses: [sim.ranges(p[None]) for p in poses],
+                    repeats=max(1, args.repeats // 2), warmup=0)
                 got = sim.ranges(poses)
                 k = min(args.check_poses, poses.shape[0])
                 entry[prefix + "scans_per_s"] = round(poses.shape[0] / (ms / 1e3), 1)
@@ -205,7 +206,7 @@ def _raster(args: argparse.Namespace, profile: Any, laser: Any) -> dict[str, Any
                 f1 = f1_cls(F1TENTH_BEAMS, F1TENTH_FOV_RAD, max_range=F1TENTH_RANGE_M)
                 f1.set_map(str(path), Path(_image_of(path)).suffix)
                 f1.scan(poses[0], None)
-                f1_ms = median_ms(lambda f1=f1: [f1.scan(p, None) for p in poses],
+                f1_ms = median_ms(lambda f1=f1, poses=poses: [f1.scan(p, None) for p in poses],
                                   repeats=max(1, args.repeats // 2), warmup=0)
                 entry["f1tenth_scans_per_s"] = round(poses.shape[0] / (f1_ms / 1e3), 1)
                 entry["speedup_vs_f1tenth"] = round(

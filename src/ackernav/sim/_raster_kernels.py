@@ -239,7 +239,7 @@ def raster_scan(poses: F64, beam_cs: F64, lp: F64, cheb: U8, gp: F64, cone: int,
             for i in range(gap, nb, 2 * gap):
                 free = 0.0
                 if i + gap < nb and inside:
-                    near = min(min(raw[i - gap], raw[i + gap]), t_max) - math.sqrt(2.0)
+                    near = min(raw[i - gap], raw[i + gap], t_max) - math.sqrt(2.0)
                     free = (1.0 - 1e-12) * min(near, wedge)
                 raw[i] = _cast(u0, v0, dxs[i], dys[i], free, t_max, cheb, w, h)
             gap //= 2
