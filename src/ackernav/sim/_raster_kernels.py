@@ -153,11 +153,13 @@ def _march(u0: float, v0: float, dx: float, dy: float, t: float, t1: float, ix: 
         if tx < ty:
             t = max(t, tx)
             ix += sx * d
-            iy = min(max(int(math.floor(v0 + t * dy)), iy - d + 1), iy + d - 1)
+            if d > 1:  # (one cell: the row stays)
+                iy = min(max(int(math.floor(v0 + t * dy)), iy - d + 1), iy + d - 1)
         elif ty < tx:
             t = max(t, ty)
             iy += sy * d
-            ix = min(max(int(math.floor(u0 + t * dx)), ix - d + 1), ix + d - 1)
+            if d > 1:
+                ix = min(max(int(math.floor(u0 + t * dx)), ix - d + 1), ix + d - 1)
         else:  # through the block's corner: the two cells beside it touch there too
             t = max(t, tx)
             ix += sx * d
