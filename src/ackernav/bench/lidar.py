@@ -202,18 +202,22 @@ def _raster(args: argparse.Namespace, profile: Any, laser: Any) -> dict[str, Any
                 entry[prefix + "beams"] = las.beams
                 entry[prefix + "max_error_m"] = _max_error(sim, world, poses[:k], got[:k], las)
                 entry[prefix + "finite_beam_rate"] = float(np.isfinite(got).mean())
-            if f1_cls is not None:
+            if f1_cls is not None:  # interleaved rounds: the same load for both
                 f1 = f1_cls(F1TENTH_BEAMS, F1TENTH_FOV_RAD, max_range=F1TENTH_RANGE_M)
                 f1.set_map(str(path), Path(_image_of(path)).suffix)
                 f1.scan(poses[0], None)
-                f1_ms = median_ms(lambda f1=f1, poses=poses: [f1.scan(p, None) for p in poses],
-                                  repeats=max(1, args.repeats // 2), warmup=0)
-                entry["f1tenth_scans_per_s"] = round(poses.shape[0] / (f1_ms / 1e3), 1)
-                entry["speedup_vs_f1tenth"] = round(
-                    entry["f1tenth_layout_scans_per_s"] / entry["f1tenth_scans_per_s"], 2)
-                entry["speedup_vs_f1tenth_one_per_call"] = round(
-                    entry["f1tenth_layout_scans_per_s_one_per_call"]
-                    / entry["f1tenth_scans_per_s"], 2)
+                sim = LaserSimulator(world, lasers[1][2], lasers[1][1])
+                ours, ours_one, theirs = _interleaved_ms(
+                    [lambda sim=sim, poses=poses: sim.ranges(poses),
+                     lambda sim=sim, poses=poses: [sim.ranges(p[None]) for p in poses],
+                     lambda f1=f1, poses=poses: [f1.scan(p, None) for p in poses]],
+                    args.repeats)
+                m = poses.shape[0]
+                entry["f1tenth_scans_per_s"] = round(m / (theirs / 1e3), 1)
+                entry["f1tenth_layout_scans_per_s"] = round(m / (ours / 1e3), 1)
+                entry["f1tenth_layout_scans_per_s_one_per_call"] = round(m / (ours_one / 1e3), 1)
+                entry["speedup_vs_f1tenth"] = round(theirs / ours, 2)
+                entry["speedup_vs_f1tenth_one_per_call"] = round(theirs / ours_one, 2)
             summary[label] = entry
             walls = world.raster_walls
             assert walls is not None
@@ -224,6 +228,18 @@ def _raster(args: argparse.Namespace, profile: Any, laser: Any) -> dict[str, Any
                               "load_ms": load_ms}
     summary["inputs"] = details
     return summary
+
+
+def _interleaved_ms(fns: list[Any], repeats: int) -> list[float]:
+    """Median wall time of each of ``fns`` in ms over ``repeats`` rounds that call each once
+    (a drifting load falls on all of them alike)."""
+    times: list[list[float]] = [[] for _ in fns]
+    for _ in range(max(1, repeats)):
+        for k, fn in enumerate(fns):
+            t0 = time.perf_counter()
+            fn()
+            times[k].append((time.perf_counter() - t0) * 1e3)
+    return [float(np.median(t)) for t in times]
 
 
 def _image_of(yaml_path: Path) -> str:
