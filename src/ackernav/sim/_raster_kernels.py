@@ -77,7 +77,7 @@ def _corner_touch(ix: int, iy: int, sx: int, sy: int, cheb: U8, w: int,
     return 0 <= jx < w and 0 <= iy < h and cheb[iy, jx] == 0
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _cast_from(u0: float, v0: float, dx: float, dy: float, t_free: float, t_max: float,
                cheb: U8, w: int, h: int) -> float:  # pragma: no cover - numba
     """``_cast`` resumed at ``t_free`` inside the grid, or -1 where that point's cell is not
@@ -94,7 +94,7 @@ def _cast_from(u0: float, v0: float, dx: float, dy: float, t_free: float, t_max:
     return _march(u0, v0, dx, dy, t_free, t_max, ix, iy, d, cheb, w, h)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _cast(u0: float, v0: float, dx: float, dy: float, t_free: float, t_max: float, cheb: U8,
           w: int, h: int) -> float:  # pragma: no cover - numba
     """Entry t (cell units) of the ray (u0, v0) + t (dx, dy) into the first occupied square,
@@ -132,7 +132,7 @@ def _cast(u0: float, v0: float, dx: float, dy: float, t_free: float, t_max: floa
     return _march(u0, v0, dx, dy, t0, t1, ix, iy, int(cheb[iy, ix]), cheb, w, h)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _march(u0: float, v0: float, dx: float, dy: float, t: float, t1: float, ix: int, iy: int,
            d0: int, cheb: U8, w: int, h: int) -> float:  # pragma: no cover - numba
     """The traversal from cell (ix, iy), which the ray occupies at ``t`` and whose distance
@@ -171,7 +171,7 @@ def _march(u0: float, v0: float, dx: float, dy: float, t: float, t1: float, ix: 
         d = int(cheb[iy, ix])
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _cone_step(u0: float, v0: float, ax: float, ay: float, half: float, t: float,
                cheb: U8, w: int, h: int) -> float:  # pragma: no cover - numba
     """How far every ray within ``half`` radians of the axis (ax, ay) can go from parameter
