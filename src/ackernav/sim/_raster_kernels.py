@@ -189,6 +189,54 @@ def _cone_step(u0: float, v0: float, ax: float, ay: float, half: float, t: float
     return max(step * (1.0 - 1e-9), 0.0)
 
 
+_FACE_TOL = 1e-9  # cell units: a hit this close to a grid line lies on it
+
+
+@njit(cache=True, inline="always")
+def _on_face(u0: float, v0: float, dx: float, dy: float,
+             t: float) -> tuple[int, int, int]:  # pragma: no cover - numba
+    """(axis, line, row) of the face a hit at t entered strictly inside (away from its
+    corners), or (-1, 0, 0): axis 0 is the grid line x = line in row ``row``, axis 1 the
+    line y = line in column ``row``."""
+    if not (0.0 < t < np.inf):
+        return -1, 0, 0
+    u, v = u0 + t * dx, v0 + t * dy
+    ru, rv = math.floor(u + 0.5), math.floor(v + 0.5)
+    if abs(u - ru) < _FACE_TOL and abs(v - rv) > _FACE_TOL:
+        return 0, int(ru), int(math.floor(v))
+    if abs(v - rv) < _FACE_TOL and abs(u - ru) > _FACE_TOL:
+        return 1, int(rv), int(math.floor(u))
+    return -1, 0, 0
+
+
+@njit(cache=True, inline="always")
+def _same_face(u0: float, v0: float, dxs: F64, dys: F64, raw: F64, a: int, b: int,
+               i: int) -> float:  # pragma: no cover - numba
+    """Beam i's hit when beams a < i < b both entered occupied cells through faces on the same
+    grid line, in the same or adjacent rows, strictly inside them (so the cells in front are
+    free): where beam i crosses those faces, if it does; else -1. Called with both hits
+    nearer than the wedge bound: a square beam i met first would reach a neighbour's ray
+    beyond its hit, so hold a point of the faces and one in front of them, and be one of
+    the free cells in front."""
+    ax, la, ka = _on_face(u0, v0, dxs[a], dys[a], raw[a])
+    if ax < 0:
+        return -1.0
+    bx, lb, kb = _on_face(u0, v0, dxs[b], dys[b], raw[b])
+    if bx != ax or lb != la or abs(kb - ka) > 1:
+        return -1.0
+    if ax == 0:
+        d, da, db, o, q, dq = dxs[i], dxs[a], dxs[b], u0, v0, dys[i]
+    else:
+        d, da, db, o, q, dq = dys[i], dys[a], dys[b], v0, u0, dxs[i]
+    if d == 0.0 or (d > 0.0) != (da > 0.0) or (d > 0.0) != (db > 0.0):
+        return -1.0
+    t = (la - o) * (1.0 / d)
+    c = q + t * dq
+    if t <= 0.0 or not min(ka, kb) + _FACE_TOL < c < max(ka, kb) + 1 - _FACE_TOL:
+        return -1.0
+    return t
+
+
 @njit(cache=True)
 def raster_scan(poses: F64, beam_cs: F64, lp: F64, cheb: U8, gp: F64, cone: int,
                 out: F64) -> None:
@@ -241,7 +289,13 @@ def raster_scan(poses: F64, beam_cs: F64, lp: F64, cheb: U8, gp: F64, cone: int,
             for i in range(gap, nb, 2 * gap):
                 free = 0.0
                 if i + gap < nb and inside:
-                    near = min(raw[i - gap], raw[i + gap], t_max) - math.sqrt(2.0)
+                    a, b = i - gap, i + gap
+                    if max(raw[a], raw[b]) <= wedge:
+                        t = _same_face(u0, v0, dxs, dys, raw, a, b, i)
+                        if t > 0.0:
+                            raw[i] = t
+                            continue
+                    near = min(raw[a], raw[b], t_max) - math.sqrt(2.0)
                     free = (1.0 - 1e-12) * min(near, wedge)
                 raw[i] = _cast(u0, v0, dxs[i], dys[i], free, t_max, cheb, w, h)
             gap //= 2
