@@ -225,9 +225,9 @@ def _same_face(u0: float, v0: float, dxs: F64, dys: F64, raw: F64, a: int, b: in
     if bx != ax or lb != la or abs(kb - ka) > 1:
         return -1.0
     if ax == 0:
-        d, da, db, o, q, dq = dxs[i], dxs[a], dxs[b], u0, v0, dys[i]
+        d, da, db, o, q, dq = float(dxs[i]), dxs[a], dxs[b], u0, v0, float(dys[i])
     else:
-        d, da, db, o, q, dq = dys[i], dys[a], dys[b], v0, u0, dxs[i]
+        d, da, db, o, q, dq = float(dys[i]), dys[a], dys[b], v0, u0, float(dxs[i])
     if d == 0.0 or (d > 0.0) != (da > 0.0) or (d > 0.0) != (db > 0.0):
         return -1.0
     t = (la - o) * (1.0 / d)
