@@ -25,8 +25,16 @@ def describe_scenarios() -> list[dict[str, str]]:
 
 
 def load_world(name_or_path: str | Path, **params: Any) -> World:
-    """A built-in scenario by name (with its parameters) or a YAML scene file by path."""
+    """A built-in scenario by name (with its parameters), a YAML scene file by path, or a
+    generated scene ``family:NAME:SEED`` (:mod:`ackernav.world.generate`)."""
     text = str(name_or_path)
+    if text.startswith("family:"):
+        if params:
+            raise ConfigError(f"{text}: generated scenes take no parameters, got "
+                              f"{', '.join(params)}")
+        from ackernav.world.generate import world_from_reference
+
+        return world_from_reference(text)
     if text in builtin_names():
         return load_builtin(text, **params)
     path = Path(text)
@@ -35,4 +43,5 @@ def load_world(name_or_path: str | Path, **params: Any) -> World:
             raise ConfigError(f"{path}: scene files take no parameters, got {', '.join(params)}")
         return load_scene(path)
     raise ConfigError(f"unknown scenario {text!r}; built-in scenarios: "
-                      f"{', '.join(builtin_names())} (or give a scene file path)")
+                      f"{', '.join(builtin_names())} (or give a scene file path, or "
+                      "family:NAME:SEED for a generated scene)")

@@ -153,6 +153,9 @@ class World:
     goals: Mapping[str, Pose2D] = field(default_factory=dict)
     start: Pose2D | None = None
     source: str = field(default="<built-in>", compare=False)  # where it was loaded from
+    #: Free-form facts about the scene (a generated scene's family, seed and factors); plain
+    #: YAML data, saved and loaded with the scene, read by experiments for their breakdowns.
+    metadata: Mapping[str, Any] = field(default_factory=dict)
 
     # Lookups ----------------------------------------------------------------------------
     def route(self, name: str) -> Route:

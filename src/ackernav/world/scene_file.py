@@ -27,7 +27,7 @@ __all__ = ["load_scene", "save_scene", "scene_from_mapping", "scene_to_mapping"]
 Pt = tuple[float, float]
 P3 = tuple[float, float, float]
 _TOP_KEYS = ("name", "description", "bounds", "obstacles", "parking_rows", "agents", "start",
-             "goals", "routes")
+             "goals", "routes", "metadata")
 _OCCUPANTS = ("free", "hunter", "car", "pillar")
 _BOUNDS_MARGIN_M = 2.0
 
@@ -309,8 +309,11 @@ def scene_from_mapping(data: Any, source: str = "<scene>",
     routes = {str(k): _route(str(k), v, src) for k, v in routes_in.items()}
     start = _pose(data["start"], f"{src}: start") if data.get("start") is not None else None
     bounds = _bounds(data.get("bounds"), obstacles, rows, routes, start, src)
+    metadata = data.get("metadata") or {}
+    if not isinstance(metadata, Mapping):
+        raise ConfigError(f"{src}: metadata: expected a mapping, got {type(metadata).__name__}")
     world = World(str(name), str(data.get("description", "")), bounds, tuple(obstacles),
-                  tuple(rows), tuple(agents), routes, goals, start, src)
+                  tuple(rows), tuple(agents), routes, goals, start, src, dict(metadata))
     if footprint is None:
         from ackernav.robot.profile import load_profile
 
@@ -401,6 +404,8 @@ def scene_to_mapping(world: World) -> dict[str, Any]:
                            "start": _p(world.start) if world.start is not None else None,
                            "goals": {n: _p(g) for n, g in world.goals.items()},
                            "routes": routes}
+    if world.metadata:
+        out["metadata"] = dict(world.metadata)
     return out
 
 
