@@ -35,6 +35,11 @@ def register(commands: Commands) -> None:
     p.add_argument("--controller", default="both",
                    help="rpp | mppi | both (rpp_thesis always runs as the baseline)")
     p.add_argument("--routes", default="", help="comma-separated subset of route1..route4")
+    p.add_argument("--family", default=None,
+                   help="drive generated scenes instead: trial s drives the route of scene s "
+                        "of this family (corridor, office, outdoor or a family file); --noise "
+                        "may list profiles; the summary breaks the rates down by each "
+                        "generating factor")
     p.set_defaults(func=_avoidance)
     q = commands.command("lab", "lab 2.3.6: room -> door -> corridor -> other room",
                          group="experiments")
@@ -49,6 +54,8 @@ def _avoidance(args: argparse.Namespace) -> int:
     from ackernav.experiments.report import format_avoidance
     from ackernav.io import write_json
 
+    if args.family is not None:
+        return _family(args)
     routes = [r for r in args.routes.split(",") if r] or None
     summary = run_avoidance(args.output, trials=args.trials, seeds=args.seeds,
                             controller=args.controller,
@@ -56,6 +63,37 @@ def _avoidance(args: argparse.Namespace) -> int:
                             workers=args.workers, routes=routes, max_time_s=args.max_time_s)
     write_json(f"{args.output}/summary.json", summary)
     emit(summary, args.json, format_avoidance(summary))
+    return 0
+
+
+def _family(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from ackernav.errors import ConfigError
+    from ackernav.experiments.breakdown import format_breakdown
+    from ackernav.experiments.families import run_family_avoidance
+    from ackernav.experiments.report import format_block
+    from ackernav.experiments.seeds import seeds_text
+    from ackernav.io import write_json
+
+    if args.routes:
+        raise ConfigError("--family and --routes: a family trial drives its scene's own route")
+    out = args.output
+    if out == "runs/avoidance":
+        out = f"runs/avoidance_family_{Path(args.family).stem}"
+    s = run_family_avoidance(out, args.family, trials=args.trials, seeds=args.seeds,
+                             controller=args.controller, pose_source=args.pose_source,
+                             noise=args.noise, workers=args.workers,
+                             max_time_s=args.max_time_s)
+    write_json(f"{out}/summary.json", s)
+    lines = [f"avoidance on family {s['family']}: {s['trials']} scenes "
+             f"({seeds_text(s['seeds'])}), pose source {s['pose_source']}, noise "
+             f"{','.join(s['noise'])}",
+             "  controller  clean recovered failed /n   coll  time_s  path_m  xte_m  rev/10m "
+             "clear_m"]
+    lines += [format_block(n, b) for n, b in s["controllers"].items()]
+    lines += format_breakdown(s["breakdown"], s["worst_trials"])
+    emit(s, args.json, "\n".join(lines))
     return 0
 
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import argparse
 from collections.abc import Mapping
+from pathlib import Path
 from typing import Any
 
 from ackernav.cli._common import Commands, emit
@@ -24,8 +25,13 @@ def register(commands: Commands) -> None:
                          "ETSI corridor x 4) per method beside its tables; --sweep: slot "
                          "lengths 2.125 -> 1.30 m", group="experiments")
     add_seed_arguments(p, DEFAULT_TRIALS, "per experiment and method, or per sweep length")
-    p.add_argument("--method", default="both", help="planned | scripted | both (default both; "
-                   "the sweep is always planned)")
+    p.add_argument("--method", default=None, help="planned | scripted | both (default both; "
+                   "planned with --family; the sweep is always planned)")
+    p.add_argument("--family", default=None,
+                   help="park on generated scenes: trial s runs on scene s of this family (a "
+                        "built-in parallel family or a family file); --noise may list "
+                        "profiles (default,harsh); the summary breaks the rates down by "
+                        "each generating factor")
     p.add_argument("--pose-source", default="amcl",
                    help="ground_truth | odometry | amcl (default amcl)")
     p.add_argument("--noise", default="default", help="default | none | harsh")
@@ -51,6 +57,10 @@ def _parking(args: argparse.Namespace) -> int:
 
     if args.max_time_s is not None and not args.max_time_s > 0:
         raise ConfigError(f"--max-time-s: must be > 0, got {args.max_time_s}")
+    if args.family is not None:
+        return _family(args)
+    if args.method is None:
+        args.method = "both"
     if args.sweep:
         out = args.output or "runs/parking_sweep"
         summary = run_parking_sweep(out, trials=args.trials, seeds=args.seeds,
@@ -69,6 +79,33 @@ def _parking(args: argparse.Namespace) -> int:
         human = format_parking(summary)
     write_json(f"{out}/summary.json", summary)
     emit(summary, args.json, human)
+    return 0
+
+
+def _family(args: argparse.Namespace) -> int:
+    from ackernav.errors import ConfigError
+    from ackernav.experiments.breakdown import format_breakdown
+    from ackernav.experiments.families import run_family_parking
+    from ackernav.experiments.seeds import seeds_text
+    from ackernav.io import write_json
+
+    if args.sweep:
+        raise ConfigError("--family and --sweep: give one of them")
+    out = args.output or f"runs/parking_family_{Path(args.family).stem}"
+    s = run_family_parking(out, args.family, trials=args.trials, seeds=args.seeds,
+                           method=args.method or "planned", pose_source=args.pose_source,
+                           noise=args.noise, workers=args.workers, max_time_s=args.max_time_s)
+    write_json(f"{out}/summary.json", s)
+    lines = [f"parking on family {s['family']}: {s['trials']} scenes ({seeds_text(s['seeds'])}),"
+             f" pose source {s['pose_source']}, noise {','.join(s['noise'])}"]
+    for m, b in s["methods"].items():
+        lines.append(f"  {m}: success {_f(b['success_rate'], '.2f')} (correct "
+                     f"{b['counts']['correct']}, none_found_ok {b['counts']['none_found_ok']}),"
+                     f" contact {b['contact_count']}, not detected {b['not_detected_count']}, "
+                     f"aborted {b['aborted_count']}, missed {b['missed_slots']}, false "
+                     f"{b['false_slots']}, errors {b['errors']}")
+    lines += format_breakdown(s["breakdown"], s["worst_trials"])
+    emit(s, args.json, "\n".join(lines))
     return 0
 
 

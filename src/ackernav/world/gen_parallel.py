@@ -182,8 +182,7 @@ def _row(fam: Family, rng: np.random.Generator, side: str, x0: float, aisle: flo
                 y0, y1 = sorted((ya, yb))
                 obstacles.append(box_element(name, "parked", xa, y0, xa + length, y1))
             kinds.append(kind)
-            if slot_neighbours and slot_neighbours[-1][1] == "":
-                slot_neighbours[-1] = (slot_neighbours[-1][0], kind)
+            slot_neighbours = [(a, b or kind) for a, b in slot_neighbours]
             x += place
         prev_free = free
         if separators:
