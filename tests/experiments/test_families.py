@@ -38,7 +38,7 @@ def test_parking_specs_follow_the_scenes() -> None:
         assert s["side"] == meta["factors"]["target_side"]
         assert s["factors"]["noise"] == s["noise"] and s["factors"]["method"] == "planned"
         assert s["factors"]["kerb"] == meta["factors"]["kerb"]
-    with pytest.raises(ConfigError, match="parking needs a parallel family"):
+    with pytest.raises(ConfigError, match="parking needs a car park family"):
         family_parking_specs("office", (0,), ("planned",), "amcl", ("default",))
 
 
@@ -67,8 +67,9 @@ def test_one_parking_trial_per_parallel_family(family: str, tmp_path: Path) -> N
     assert len(rec) == 1 and rec[0]["scenario"] == f"{family}_4"
 
 
-@pytest.mark.parametrize("family", ["corridor", "office", "outdoor"])
-def test_one_navigation_trial_per_indoor_and_outdoor_family(family: str) -> None:
+@pytest.mark.parametrize("family", ["corridor", "office", "outdoor", "bay_car_park"])
+def test_one_navigation_trial_per_other_family(family: str) -> None:
+    # Bay car parks get a drive down their aisle until a bay-parking method exists.
     spec = family_avoidance_specs(family, (1,), ("rpp",), "ground_truth", ("none",), 15.0)[0]
     r = _navigation_trial(spec)
     assert "error" not in r and r["collision_count"] == 0

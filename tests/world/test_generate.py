@@ -22,10 +22,11 @@ _SEEDS = range(12)
 
 
 def test_the_built_in_families() -> None:
-    assert family_names() == ["corridor", "office", "outdoor", "parallel_car_park", "street"]
+    assert family_names() == ["bay_car_park", "corridor", "office", "outdoor",
+                              "parallel_car_park", "street"]
     gens = {d["name"]: d["generator"] for d in describe_families()}
-    assert gens == {"corridor": "corridor", "office": "office", "outdoor": "outdoor",
-                    "parallel_car_park": "parallel", "street": "parallel"}
+    assert gens == {"bay_car_park": "bays", "corridor": "corridor", "office": "office",
+                    "outdoor": "outdoor", "parallel_car_park": "parallel", "street": "parallel"}
 
 
 @pytest.mark.parametrize("family", family_names())

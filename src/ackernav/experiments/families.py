@@ -65,9 +65,10 @@ def family_parking_specs(family: str, seeds: Sequence[int], methods: Sequence[st
     specs = []
     for seed, world in worlds.items():
         meta = world.metadata
-        if meta.get("generator") != "parallel":
+        if meta.get("generator") not in ("parallel", "bays"):
             raise ConfigError(f"--family: {family!r} generates {meta.get('generator')} scenes; "
-                              "parking needs a parallel family (parallel_car_park, street)")
+                              "parking needs a car park family (parallel_car_park, street, "
+                              "bay_car_park)")
         side = meta["factors"]["target_side"]
         for noise in noises:
             exp = {f"{name}_{seed}": {"scene": meta["reference"], "side": side}}

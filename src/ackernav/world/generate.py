@@ -24,7 +24,7 @@ from ackernav.config import load_yaml
 from ackernav.errors import ConfigError
 from ackernav.geometry.footprint import Footprint
 from ackernav.geometry.se2 import Pose2D
-from ackernav.world import gen_indoor, gen_outdoor, gen_parallel
+from ackernav.world import gen_bays, gen_indoor, gen_outdoor, gen_parallel
 from ackernav.world._gen_common import Reject, SceneDraw
 from ackernav.world.family import Family, KeySpec, family_rng, parse_family
 from ackernav.world.model import Obstacle, ParkingRow, Route, Slot, World
@@ -44,12 +44,13 @@ CheckFn = Callable[[World, Family, Footprint], None]
 
 
 def _no_check(world: World, fam: Family, footprint: Footprint) -> None:
-    """Parallel scenes need no check beyond the validator's."""
+    """Parallel and bay car parks need no check beyond the validator's."""
 
 
 #: generator name -> (its keys, its draw, its check of the validated World).
 GENERATORS: dict[str, tuple[Mapping[str, KeySpec], BuildFn, CheckFn]] = {
     "parallel": (gen_parallel.SCHEMA, gen_parallel.build, _no_check),
+    "bays": (gen_bays.SCHEMA, gen_bays.build, _no_check),
     "corridor": (gen_indoor.CORRIDOR_SCHEMA, gen_indoor.build_corridor, gen_indoor.check),
     "office": (gen_indoor.OFFICE_SCHEMA, gen_indoor.build_office, gen_indoor.check),
     "outdoor": (gen_outdoor.SCHEMA, gen_outdoor.build, gen_outdoor.check),
