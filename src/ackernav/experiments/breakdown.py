@@ -23,6 +23,7 @@ BANDS: dict[str, tuple[float, ...]] = {
     "slot_length_m": (1.45, 1.70, 2.00, 2.30, 2.60),
     "slot_depth_m": (0.80, 0.95, 1.10, 1.30),
     "aisle_width_m": (2.6, 3.2, 3.8, 4.4, 5.0),
+    "back_line_distance_m": (1.5, 2.5, 3.0, 3.5, 4.0, 6.5),
     "door_width_m": (0.9, 1.0, 1.1, 1.2),
     "corridor_width_m": (1.8, 2.2, 2.6, 3.0),
     "room_width_m": (4.0, 5.0, 6.0, 7.0, 8.0),

@@ -196,7 +196,7 @@ def _row(fam: Family, rng: np.random.Generator, side: str, x0: float, aisle: flo
                                      x_end + _KERB_EXTRA_M, y1))
     return {"obstacles": obstacles, "row": {"name": side, "side": side, "slots": slots},
             "x0": x0, "x1": x_end, "outer": back + sign * kerb_t, "protrusion": protrusion,
-            "kinds": kinds, "slots": slots, "slot_neighbours": slot_neighbours}
+            "kinds": kinds, "slots": slots, "slot_neighbours": slot_neighbours, "back": back}
 
 
 def build(fam: Family, rng: np.random.Generator, footprint: Footprint) -> SceneDraw:
@@ -263,5 +263,7 @@ def build(fam: Family, rng: np.random.Generator, footprint: Footprint) -> SceneD
         "free_slot_lengths_m": {s: [sl["length_m"] for sl in r["slots"]]
                                 for s, r in rows.items()},
         "start_yaw_deg": round(math.degrees(yaw), 2),
+        # How far across the start is from the target row's back line (the kerb, if any).
+        "back_line_distance_m": rnd(abs(tgt["back"] - sy)),
     }
     return SceneDraw(mapping, factors)
