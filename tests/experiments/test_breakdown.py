@@ -53,5 +53,6 @@ def test_worst_trials_first_by_severity_then_clearance() -> None:
     assert [w["seed"] for w in worst] == [2, 5, 0]
     assert worst[0]["rerun"] == "rerun 2" and worst[0]["outcome"] == "contact"
     assert worst[0]["factors"] == {"kerb": "wall"}
-    lines = format_breakdown(breakdown(recs, lambda r: r["ok"], lambda r: r["outcome"]), worst)
-    assert any("rerun 2" in line for line in lines)
+    table = breakdown(recs, lambda r: r["ok"], lambda r: r["outcome"])
+    lines = format_breakdown({"rpp": table}, worst)
+    assert lines[0].startswith("rpp: breakdown") and any("rerun 2" in x for x in lines)

@@ -58,8 +58,9 @@ def test_one_parking_trial_per_parallel_family(family: str, tmp_path: Path) -> N
     block = s["methods"]["planned"]
     assert block["trials"] == 1 and block["errors"] == 0 and block["contact_count"] == 0
     assert s["seeds"] == [4] and s["family"] == family
-    assert s["breakdown"]["kerb"] and s["breakdown"]["noise"] == {
-        "none": s["breakdown"]["noise"]["none"]}
+    table = s["breakdown"]["planned"]
+    assert table["kerb"] and set(table["noise"]) == {"none"}
+    assert table["noise"]["none"]["trials"] == 1
     worst = s["worst_trials"][0]
     assert worst["seed"] == 4
     assert worst["rerun"].startswith(f"ackernav park family:{family}:4 --side ")

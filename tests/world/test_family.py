@@ -99,5 +99,6 @@ def test_family_files_by_path(tmp_path: Path) -> None:
     bad.write_text("generator: parallel\nslot_length_m: [2.6, 1.45]\n")
     with pytest.raises(ConfigError, match=rf"{bad}: slot_length_m: min 2\.6 is above max"):
         load_family(bad)
-    with pytest.raises(ConfigError, match="no such family file; built-in families: bay_car_park, corridor"):
+    with pytest.raises(ConfigError, match="no such family file; built-in families: "
+                                          "bay_car_park, corridor"):
         load_family(tmp_path / "missing.yaml")

@@ -121,16 +121,18 @@ def worst_trials(records: Sequence[Mapping[str, Any]], severity: Callable[[Mappi
     return out
 
 
-def format_breakdown(table: Mapping[str, Mapping[str, Mapping[str, Any]]],
+def format_breakdown(tables: Mapping[str, Mapping[str, Mapping[str, Mapping[str, Any]]]],
                      worst: Sequence[Mapping[str, Any]]) -> list[str]:
-    """Text lines: per factor, each group's success rate, trials and outcome counts; then
-    the worst trials with their re-run commands."""
-    lines = ["breakdown by factor (success rate, trials, outcomes):"]
-    for factor, groups in table.items():
-        lines.append(f"  {factor}")
-        for g, b in groups.items():
-            outs = ", ".join(f"{k} {v}" for k, v in sorted(b["outcomes"].items()))
-            lines.append(f"    {g:<14} {b['success_rate']:>5.2f} {b['trials']:>4}  {outs}")
+    """Text lines: per method or controller and factor, each group's success rate, trials
+    and outcome counts; then the worst trials with their re-run commands."""
+    lines = []
+    for who, table in tables.items():
+        lines.append(f"{who}: breakdown by factor (success rate, trials, outcomes):")
+        for factor, groups in table.items():
+            lines.append(f"  {factor}")
+            for g, b in groups.items():
+                outs = ", ".join(f"{k} {v}" for k, v in sorted(b["outcomes"].items()))
+                lines.append(f"    {g:<14} {b['success_rate']:>5.2f} {b['trials']:>4}  {outs}")
     lines.append("worst trials:")
     for w in worst:
         why = w.get("failure_reason") or ""

@@ -6,9 +6,9 @@ through the same trial functions as the fixed scenes (:func:`ackernav.experiment
 parking_trial`, :func:`ackernav.experiments.avoidance.navigation_trial`), so a family trial is
 as reproducible as any other. A parking trial parks on the scene's ``target_side``; an
 avoidance trial drives the scene's route (start and goal drawn in free space). The summary
-has the overall rates per method or controller, the breakdown by each generating factor
-(:mod:`ackernav.experiments.breakdown`) and the worst trials with their seeds and a command
-that re-runs each.
+has the overall rates per method or controller, per method or controller the breakdown by
+each generating factor (:mod:`ackernav.experiments.breakdown`), and the worst trials with
+their seeds and a command that re-runs each.
 """
 
 from __future__ import annotations
@@ -131,7 +131,8 @@ def run_family_parking(out_dir: str | Path, family: str, trials: int | None = No
         "family": family,
         "methods": {m: method_block([r for r in records if r["method"] == m])
                     for m in methods},
-        "breakdown": breakdown(records, _park_success, _park_outcome),
+        "breakdown": {m: breakdown([r for r in records if r["method"] == m], _park_success,
+                                   _park_outcome) for m in methods},
         "worst_trials": worst_trials(records, _park_severity, _park_rerun, _WORST,
                                      ("outcome", "failure_reason", "contact_side",
                                       "min_clearance_m", "method", "noise")),
@@ -223,7 +224,8 @@ def run_family_avoidance(out_dir: str | Path, family: str, trials: int | None = 
         "family": family,
         "controllers": {c: aggregate([r for r in records if r["config"] == c])
                         for c in names},
-        "breakdown": breakdown(records, _nav_success, _nav_outcome),
+        "breakdown": {c: breakdown([r for r in records if r["config"] == c], _nav_success,
+                                   _nav_outcome) for c in names},
         "worst_trials": worst_trials(records, _nav_severity, _nav_rerun_for(family), _WORST,
                                      ("outcome", "failure_reason", "collision_count",
                                       "min_clearance_m", "config", "noise")),
