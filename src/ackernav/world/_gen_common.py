@@ -70,19 +70,25 @@ def footprint_extent(footprint: Footprint, yaw: float) -> tuple[float, float, fl
 
 
 def connected(world: World, a: ArrayLike, b: ArrayLike, clearance_m: float,
-              resolution_m: float) -> bool:
+              resolution_m: float,
+              window: tuple[float, float, float, float] | None = None) -> bool:
     """True if points ``a`` and ``b`` lie in one region of the free space that keeps more
     than ``clearance_m`` from every obstacle and from the scene bounds (a disc of that
     radius can slide from one to the other), on a grid of ``resolution_m``. Obstacles are
     grown by the clearance (polygons with mitred corners: a little more than exact), so the
-    answer errs towards "not connected"."""
+    answer errs towards "not connected". ``window`` (xmin, ymin, xmax, ymax; default the
+    scene bounds) limits the search to the part of the scene that matters; its edges close
+    the area like the bounds do."""
     from scipy import ndimage
+    from shapely.geometry import box
 
     from ackernav.maps.raster import grid_geometry_for, rasterize_geometry
 
-    g = grid_geometry_for(world.bounds, resolution_m)
+    area = world.bounds if window is None else window
+    g = grid_geometry_for(area, resolution_m)
     occ = np.zeros((g.height, g.width), dtype=np.bool_)
-    for ob in world.obstacles:
+    for k in world.obstacles_near(box(*area), clearance_m):
+        ob = world.obstacles[k]
         if ob.is_circle:
             rasterize_geometry(occ, g, ob.geometry, ob.radius_m + clearance_m)
         else:

@@ -258,10 +258,16 @@ def build_office(fam: Family, rng: np.random.Generator, footprint: Footprint) ->
 
 
 def check(world: World, fam: Family, footprint: Footprint) -> None:
-    """Reject the draw unless a disc of ``robot_clearance_m`` joins start and goal."""
+    """Reject the draw unless a disc of ``robot_clearance_m`` joins start and goal (in a
+    corridor, within the corridor: the rooms off it do not matter)."""
     route = world.route("main")
     clearance = fam.bounds("robot_clearance_m")[0]
     a = footprint.center_at(route.start.as_array())
     b = footprint.center_at(route.goal.as_array())
-    if not connected(world, a, b, clearance, _GRID_M):
+    window = None
+    if fam.generator == "corridor":
+        f = world.metadata["factors"]
+        half = f["corridor_width_m"] / 2.0 + 0.05     # the factors are rounded to 0.1 mm
+        window = (-0.05, -half, f["corridor_length_m"] + 0.05, half)
+    if not connected(world, a, b, clearance, _GRID_M, window):
         raise Reject("robot_clearance_m", f"no way {clearance:.2f} m wide from start to goal")

@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 import shapely
 from numpy.typing import NDArray
-from shapely.geometry import Point, Polygon
+from shapely.geometry import Point, Polygon, box
 from shapely.ops import unary_union
 from shapely.strtree import STRtree
 
@@ -105,8 +105,9 @@ def build(fam: Family, rng: np.random.Generator, footprint: Footprint) -> SceneD
         x = float(rng.uniform(_EDGE_M + r, length - _EDGE_M - r))
         y = float(rng.uniform(_EDGE_M + r, width - _EDGE_M - r))
         p = Point(x, y)
+        near = box(x - r - gap, y - r - gap, x + r + gap, y + r + gap)
         if tree_tree is not None and any(buildings[int(i)].distance(p) < r + gap
-                                         for i in tree_tree.query(p.buffer(r + gap))):
+                                         for i in tree_tree.query(near)):
             continue
         if any(math.hypot(x - tx, y - ty) < r + tr + gap for tx, ty, tr in trees):
             continue

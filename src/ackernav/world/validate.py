@@ -29,8 +29,17 @@ def touching_obstacle(world: World, geom: BaseGeometry, clearance_m: float = 0.0
     return None
 
 
-def _outside(world: World, geom: BaseGeometry) -> bool:
-    x0, y0, x1, y1 = geom.bounds
+def _extent(ob: Obstacle) -> tuple[float, float, float, float]:
+    """An obstacle's exact bounding box (a circle's from its centre and radius)."""
+    if ob.is_circle:
+        x, y, r = ob.geometry.x, ob.geometry.y, ob.radius_m
+        return x - r, y - r, x + r, y + r
+    x0, y0, x1, y1 = ob.geometry.bounds
+    return x0, y0, x1, y1
+
+
+def _outside(world: World, geom: BaseGeometry | tuple[float, float, float, float]) -> bool:
+    x0, y0, x1, y1 = geom if isinstance(geom, tuple) else geom.bounds
     bx0, by0, bx1, by1 = world.bounds
     return bool(x0 < bx0 or y0 < by0 or x1 > bx1 or y1 > by1)
 
@@ -44,7 +53,7 @@ def check_world(world: World, labels: Mapping[str, str], footprint: Footprint) -
         return labels.get(ob.name, f"obstacle {ob.name!r}")
 
     for ob in world.obstacles:
-        if _outside(world, ob.shape(16)):
+        if _outside(world, _extent(ob)):
             raise ConfigError(f"{src}: {label(ob)}: lies outside the scene bounds "
                               f"{list(world.bounds)}")
     for row_index, row in enumerate(world.parking_rows):
