@@ -44,13 +44,13 @@ def band_of(value: float, edges: Sequence[float]) -> str:
     """``"lo-hi"`` of the band holding ``value`` (the last band includes its top; values
     outside the edges get ``"<lo"`` or ``">hi"``)."""
     if value < edges[0]:
-        return f"<{edges[0]:g}"
+        return f"<{edges[0]:.4g}"
     if value > edges[-1]:
-        return f">{edges[-1]:g}"
+        return f">{edges[-1]:.4g}"
     for lo, hi in pairwise(edges):
         if value < hi or hi == edges[-1]:
-            return f"{lo:g}-{hi:g}"
-    return f"{edges[-2]:g}-{edges[-1]:g}"
+            return f"{lo:.4g}-{hi:.4g}"
+    return f"{edges[-2]:.4g}-{edges[-1]:.4g}"
 
 
 def _auto_edges(values: Sequence[float]) -> tuple[float, ...] | None:
@@ -58,7 +58,7 @@ def _auto_edges(values: Sequence[float]) -> tuple[float, ...] | None:
     if hi <= lo:
         return None
     step = (hi - lo) / _AUTO_BANDS
-    return tuple(round(lo + k * step, 3) for k in range(_AUTO_BANDS + 1))
+    return (*(lo + k * step for k in range(_AUTO_BANDS)), hi)
 
 
 def _groups(records: Sequence[Mapping[str, Any]], factor: str
