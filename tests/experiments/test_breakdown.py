@@ -44,7 +44,7 @@ def test_unknown_number_factors_get_four_bands_and_small_counts_stay_whole() -> 
     t = breakdown(recs, lambda r: r["ok"], lambda r: r["outcome"])
     assert len(t["width"]) == 4 and sum(b["trials"] for b in t["width"].values()) == 9
     assert not any(k.startswith(("<", ">")) for k in t["width"])   # the extremes included
-    odd = [_rec(i, True, length=14.84213 + 1.1 * i) for i in range(5)]
+    odd = [_rec(i, True, length=14.8416 + 1.1 * i) for i in range(5)]
     assert not any(k.startswith(("<", ">")) for k in breakdown(
         odd, lambda r: r["ok"], lambda r: r["outcome"])["length"])
     assert set(t["count"]) == {"0", "1", "2"}
