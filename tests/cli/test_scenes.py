@@ -67,3 +67,20 @@ def test_experiment_commands_take_a_family() -> None:
 def test_parking_family_refuses_the_sweep(capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["experiments", "parking", "--family", "street", "--sweep"]) == 2
     assert "--family and --sweep" in capsys.readouterr().err
+
+
+def test_without_a_family_parking_runs_both_methods_as_before(
+        monkeypatch: pytest.MonkeyPatch, tmp_path: Path,
+        capsys: pytest.CaptureFixture[str]) -> None:
+    import ackernav.experiments.parking as pk
+
+    seen: dict[str, object] = {}
+
+    def fake(out: str, **kw: object) -> dict[str, object]:
+        seen.update(kw)
+        raise SystemExit(0)
+
+    monkeypatch.setattr(pk, "run_parking_experiments", fake)
+    with pytest.raises(SystemExit):
+        main(["experiments", "parking", "--trials", "1", "-o", str(tmp_path)])
+    assert seen["method"] == "both"
