@@ -36,6 +36,7 @@ def test_check_reports_validity_and_time(capsys: pytest.CaptureFixture[str]) -> 
     row = data["families"][0]
     assert row["family"] == "office" and row["valid"] == 3 and row["valid_rate"] == 1.0
     assert row["median_ms"] > 0 and row["max_ms"] >= row["median_ms"]
+    assert row["cpu_max_ms"] >= row["cpu_median_ms"] >= 0
     assert data["calib_ms"] > 0 and data["inputs"]["seeds"] == [0, 3]
 
 

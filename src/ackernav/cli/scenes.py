@@ -79,21 +79,26 @@ def _check_one(name: str, seeds: tuple[int, ...]) -> dict[str, Any]:
     footprint = load_profile("hunter2").footprint
     generate_scene(fam, seeds[0], footprint)   # warm-up: compiled kernels, imports
     times: list[float] = []
+    cpu: list[float] = []
     draws: list[int] = []
     failures: list[str] = []
     for seed in seeds:
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         try:
             world = generate_scene(fam, seed, footprint)
         except ConfigError as exc:
             failures.append(f"seed {seed}: {exc}")
             continue
         times.append((time.perf_counter() - t0) * 1e3)
+        cpu.append((time.process_time() - c0) * 1e3)
         draws.append(int(world.metadata["draws"]))
     return {"family": fam.name, "generator": fam.generator, "scenes": len(seeds),
             "valid": len(times), "valid_rate": len(times) / len(seeds),
             "median_ms": statistics.median(times) if times else None,
             "max_ms": max(times) if times else None,
+            # CPU time of this process: what a draw costs, whatever else the machine runs.
+            "cpu_median_ms": statistics.median(cpu) if cpu else None,
+            "cpu_max_ms": max(cpu) if cpu else None,
             "mean_draws": statistics.mean(draws) if draws else None,
             "max_draws": max(draws) if draws else None, "failures": failures[:5]}
 
@@ -108,15 +113,19 @@ def _check(args: argparse.Namespace) -> int:
     rows = [_check_one(n, seeds) for n in names]
     summary = {"families": rows, "calib_ms": calib_ms(),
                "inputs": {"families": names, "seeds": [seeds[0], seeds[-1] + 1],
-                          "footprint": "hunter2", "timing": "generate_scene wall time per "
-                          "scene, one warm-up draw first"}}
-    lines = [f"{'family':<18} {'valid':>9} {'median_ms':>9} {'max_ms':>7} {'draws':>9}"]
+                          "footprint": "hunter2", "timing": "generate_scene wall and process "
+                          "CPU time per scene, one warm-up draw first"}}
+    lines = [f"{'family':<18} {'valid':>9} {'median_ms':>9} {'max_ms':>7} {'cpu_median':>10} "
+             f"{'cpu_max':>7} {'draws':>9}"]
+
+    def ms(v: float | None) -> str:
+        return "-" if v is None else f"{v:.1f}"
+
     for r in rows:
-        med = "-" if r["median_ms"] is None else f"{r['median_ms']:.1f}"
-        mx = "-" if r["max_ms"] is None else f"{r['max_ms']:.1f}"
         dr = "-" if r["mean_draws"] is None else f"{r['mean_draws']:.2f}/{r['max_draws']}"
-        lines.append(f"{r['family']:<18} {r['valid']:>4}/{r['scenes']:<4} {med:>9} {mx:>7} "
-                     f"{dr:>9}")
+        lines.append(f"{r['family']:<18} {r['valid']:>4}/{r['scenes']:<4} "
+                     f"{ms(r['median_ms']):>9} {ms(r['max_ms']):>7} "
+                     f"{ms(r['cpu_median_ms']):>10} {ms(r['cpu_max_ms']):>7} {dr:>9}")
         lines += [f"  {f}" for f in r["failures"]]
     lines.append(f"calib_ms {summary['calib_ms']:.1f}")
     emit(summary, args.json, "\n".join(lines))
