@@ -80,5 +80,10 @@ def test_a_family_with_no_valid_scene_names_its_file_and_key(tmp_path: Path) -> 
         generate_scene(path, 0)
     tight = tmp_path / "tight.yaml"
     tight.write_text("generator: corridor\ncorridor_width_m: 0.8\n")
-    with pytest.raises(ConfigError, match=rf"{tight}: .*no valid scene after {MAX_DRAWS}"):
+    with pytest.raises(ConfigError, match=rf"{tight}: corridor_width_m: no valid scene after "
+                                          rf"{MAX_DRAWS} draws"):
         generate_scene(tight, 0)
+    doors = tmp_path / "doors.yaml"
+    doors.write_text("generator: office\ndoor_width_m: 0.8\n")
+    with pytest.raises(ConfigError, match=rf"{doors}: door_width_m: no valid scene"):
+        generate_scene(doors, 0)

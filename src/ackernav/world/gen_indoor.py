@@ -95,6 +95,10 @@ def build_corridor(fam: Family, rng: np.random.Generator, footprint: Footprint) 
     """Draw one corridor with side doors, rooms and clutter."""
     length = float(fam.draw("corridor_length_m", rng))
     width = float(fam.draw("corridor_width_m", rng))
+    room = 2.0 * fam.bounds("robot_clearance_m")[0]
+    if width <= room:
+        raise Reject("corridor_width_m", f"a {width:.2f} m corridor is no wider than the "
+                                         f"{room:.2f} m the robot needs (robot_clearance_m)")
     t = float(fam.draw("wall_thickness_m", rng))
     depth = float(fam.draw("room_depth_m", rng))
     obstacles: list[dict[str, Any]] = []
@@ -193,6 +197,9 @@ def build_office(fam: Family, rng: np.random.Generator, footprint: Footprint) ->
     y_prev = 0.0
     for i in range(n - 1):
         dw = float(fam.draw("door_width_m", rng))
+        if dw <= 2.0 * fam.bounds("robot_clearance_m")[0]:
+            raise Reject("door_width_m", f"a {dw:.2f} m door is no wider than the robot needs "
+                                         "(twice robot_clearance_m)")
         lim = width / 2.0 - dw / 2.0 - 0.3
         if lim < 0:
             raise Reject("room_width_m", f"a {width:.2f} m room has no room for a "
