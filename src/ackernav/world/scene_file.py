@@ -30,7 +30,7 @@ __all__ = ["load_scene", "save_scene", "scene_from_mapping", "scene_to_mapping"]
 Pt = tuple[float, float]
 P3 = tuple[float, float, float]
 _TOP_KEYS = ("name", "description", "bounds", "obstacles", "parking_rows", "agents", "start",
-             "goals", "routes", "raster_walls")
+             "goals", "routes", "raster_walls", "metadata")
 _OCCUPANTS = ("free", "hunter", "car", "pillar")
 _BOUNDS_MARGIN_M = 2.0
 
@@ -367,8 +367,12 @@ def scene_from_mapping(data: Any, source: str = "<scene>",
     routes = {str(k): _route(str(k), v, src) for k, v in routes_in.items()}
     start = _pose(data["start"], f"{src}: start") if data.get("start") is not None else None
     bounds = _bounds(data.get("bounds"), obstacles, rows, routes, start, src, walls)
+    metadata = data.get("metadata") or {}
+    if not isinstance(metadata, Mapping):
+        raise ConfigError(f"{src}: metadata: expected a mapping, got {type(metadata).__name__}")
     world = World(str(name), str(data.get("description", "")), bounds, tuple(obstacles),
-                  tuple(rows), tuple(agents), routes, goals, start, src, raster_walls=walls)
+                  tuple(rows), tuple(agents), routes, goals, start, src, dict(metadata),
+                  raster_walls=walls)
     if footprint is None:
         from ackernav.robot.profile import load_profile
 
@@ -492,6 +496,8 @@ def scene_to_mapping(world: World) -> dict[str, Any]:
         out["raster_walls"] = {"map": w.map_path, "name": w.name, "unknown": w.unknown,
                                "occupied_min_percent": w.occupied_min_percent,
                                "tile_m": w.tile_m}
+    if world.metadata:
+        out["metadata"] = dict(world.metadata)
     return out
 
 
