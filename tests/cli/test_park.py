@@ -56,7 +56,10 @@ def test_bad_input_is_a_clear_error(argv: list[str], message: str, tmp_path,
             for a in argv]
     assert main(argv) == 2
     err = capsys.readouterr().err
-    assert err.startswith("ackernav: error: ") and message in err
+    # Our own checks say "ackernav: error: ..."; argparse's own (a count option's type) ends
+    # its usage text with "ackernav experiments parking: error: ...".
+    assert err.startswith(("ackernav: error: ", "usage: ackernav")) and message in err
+    assert err.strip().splitlines()[-1].startswith("ackernav")
 
 
 def test_slot_arguments_keep_their_messages(tmp_path, capsys: pytest.CaptureFixture[str]
