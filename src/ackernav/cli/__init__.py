@@ -31,6 +31,7 @@ GROUPS = {
     "osm": "OpenStreetMap import",
     "bag": "rosbag2 / MCAP / ROS 1 bags",
     "can": "the Hunter's CAN bus",
+    "ros2": "ROS 2: the mission node, the simulator as a ROS 2 robot",
     "robot": "robot profiles",
 }
 

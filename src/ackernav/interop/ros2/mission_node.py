@@ -6,16 +6,24 @@ converts and forwards: /plan, /amcl_pose and map -> odom come from the mission's
 as ``{"outcome": "error", "error": ..., "pose_estimate": ...}``). The pose is kept on every
 tick, so a request after a failed mission starts where the robot is.
 
-Run it with ``python -m ackernav.interop.ros2.mission_node config/ros2_node.yaml`` after
-sourcing ROS 2 Humble. /park takes ``right`` / ``left`` (search that side), a slot name of
-the scene, or ``x,y,yaw,length,depth`` (a known slot, map frame, yaw along the row).
+Run it with ``ackernav ros2 node config/ros2_node.yaml`` (or ``python -m
+ackernav.interop.ros2.mission_node``). /park takes ``right`` / ``left`` (search that side), a
+slot name of the scene, or ``x,y,yaw,length,depth`` (a known slot, map frame, yaw along the
+row). The node warms its kernels up before it accepts requests (status ``warming_up``, then
+``ready``); SIGINT and SIGTERM stop it at once with a zero command last (:func:`main`), also
+in the middle of a mission or a computation; ``max_time_s`` is wall-clock seconds.
 """
 
 from __future__ import annotations
 
 import math
+import os
+import signal
 import sys
-from collections.abc import Callable, Sequence
+import threading
+import time
+from collections.abc import Callable, Iterator, Sequence
+from contextlib import contextmanager
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -30,7 +38,12 @@ if TYPE_CHECKING:
     from ackernav.interop.ros2.node import RosBridge
     from ackernav.robot.interface import Observation, Robot
 
-__all__ = ["MissionNode", "RosSink", "main", "parse_park_request"]
+__all__ = ["MissionNode", "MissionTimeLimit", "RosSink", "StopWatch", "main",
+           "parse_park_request"]
+
+
+class MissionTimeLimit(AckernavError):
+    """A mission ran past ``max_time_s`` of wall-clock time (the robot is stopped)."""
 
 
 class RosSink:
@@ -124,6 +137,34 @@ def parse_park_request(text: str, world: Any, default_side: str
                       f"name of {world.name}")
 
 
+class _TimedRobot:
+    """``robot`` with a wall-clock limit: a step after ``max_time_s`` of ``clock`` time since
+    the first raises :class:`MissionTimeLimit` (the mission stops the robot)."""
+
+    def __init__(self, robot: Robot, clock: Any, max_time_s: float, request: str) -> None:
+        self.robot, self.clock, self.max_time_s, self.request = robot, clock, max_time_s, request
+        self.t0: float | None = None
+
+    @property
+    def profile(self) -> Any:
+        """The robot's profile."""
+        return self.robot.profile
+
+    def step(self, command: Any, duration_s: float) -> Observation:
+        """The robot's step, refused past the limit."""
+        now = self.clock.monotonic()
+        if self.t0 is None:
+            self.t0 = now
+        elif now - self.t0 > self.max_time_s:
+            raise MissionTimeLimit(f"{self.request}: ran past max_time_s = {self.max_time_s:g} "
+                                   "s of wall-clock time; robot stopped")
+        return self.robot.step(command, duration_s)
+
+    def stop(self) -> None:
+        """The robot's stop."""
+        self.robot.stop()
+
+
 class MissionNode:
     """Pending goals and parking requests of a RosBridge, run one at a time on ``robot``."""
 
@@ -172,16 +213,36 @@ class MissionNode:
         pose, odom = self._anchor
         return Pose2D.from_array(compose(pose, relative(odom, now)))
 
+    @contextmanager
+    def _engaged(self) -> Iterator[None]:
+        """On the wall clock the keeper publishes every period during the mission."""
+        realtime = getattr(self.robot, "realtime", False)
+        if realtime:
+            self.bridge.keeper.engage()
+        try:
+            yield
+        finally:
+            if realtime:
+                self.bridge.keeper.release()
+
+    def _timed(self, request: str) -> _TimedRobot:
+        clock = getattr(self.robot, "clock", self.bridge.clock)
+        return _TimedRobot(self.robot, clock, self.options.max_time_s, request)
+
     def _run(self, mission: Callable[[Pose2D], dict[str, Any]]) -> dict[str, Any]:
         """``mission(start)`` from the current pose; the pose stays current if it raises."""
         start = self.current_pose()
         self.pose = start
         now = self._odom_pose()
         self._anchor = None if now is None else (start.as_array(), now)
+        overruns = getattr(self.robot, "overruns", 0)
         try:
-            s = mission(start)
+            with self._engaged():
+                s = mission(start)
         finally:
             self.pose = self.current_pose()
+        if hasattr(self.robot, "overruns"):
+            s["command_overruns"] = int(getattr(self.robot, "overruns", 0)) - int(overruns)
         self.pose = Pose2D(*s["final_pose_estimate"])
         now = self._odom_pose()
         self._anchor = None if now is None else (self.pose.as_array(), now)
@@ -203,7 +264,7 @@ class MissionNode:
         from ackernav.missions.goto import drive
 
         return self._run(lambda start: drive(
-            self.robot, self.map, goal, self._stack_options(), initial_pose=start,
+            self._timed("goal"), self.map, goal, self._stack_options(), initial_pose=start,
             seed=self.options.seed, sink=self.sink, max_time_s=self.options.max_time_s,
             on_tick=self._on_tick))
 
@@ -227,7 +288,7 @@ class MissionNode:
         grid = load_static_map(self.world)
 
         def run(start: Pose2D) -> dict[str, Any]:
-            s = park_on_robot(self.robot, grid, task, initial_pose=start,
+            s = park_on_robot(self._timed(f"park {text}"), grid, task, initial_pose=start,
                               pose_source=self.options.pose_source, seed=self.options.seed,
                               max_time_s=self.options.max_time_s, sink=self.sink,
                               on_tick=self._on_tick, options=opts)
@@ -276,41 +337,140 @@ class MissionNode:
                            f"stopped; the next request starts from ({p.x:.2f}, {p.y:.2f}, "
                            f"{math.degrees(p.yaw):.0f} deg)"}
 
-    def spin(self, idle_s: float = 0.1) -> None:
-        """Serve requests until interrupted."""
-        while True:
+    def warm_up(self) -> dict[str, Any]:
+        """Compile the kernels before accepting requests (:mod:`.warmup`); the status topic
+        says ``warming_up`` then ``ready``."""
+        from ackernav.interop.ros2.warmup import warm_up
+
+        self.bridge.publish_status({"state": "warming_up"})
+        self.bridge.log("ackernav: warming up the kernels (a simulated goal and parking) "
+                        "before accepting requests")
+        record = warm_up(self.options, self._stack_options()) if self.options.warm_up else {
+            "warm_up_s": 0.0}
+        return record
+
+    def ready(self, record: dict[str, Any] | None = None) -> None:
+        """Say on the status topic that requests are accepted."""
+        status = {"state": "ready", **(record or {})}
+        self.bridge.publish_status(status)
+        self.bridge.log(f"ackernav: ready for goals on {self.bridge.options.goal_topic} and "
+                        f"parking requests on {self.bridge.options.park_topic}")
+
+    def spin(self, idle_s: float = 0.05) -> None:
+        """Serve requests until the bridge is stopped."""
+        while not self.bridge.stopping.is_set():
             if self.poll() is None:
-                self.bridge.clock.sleep(idle_s)
+                self.bridge.stopping.wait(idle_s)
+
+
+class StopWatch:
+    """SIGINT/SIGTERM for the node: the signal is written to a pipe by the interpreter's C
+    handler (``signal.set_wakeup_fd``), so a thread sees it at once even while the main
+    thread computes; the thread stops the bridge (zero on /cmd_vel now, the mission's next
+    step raises) and, if the main thread has not closed the node within
+    ``stop_timeout_s`` (a long computation), flushes the zero command and ends the
+    process."""
+
+    def __init__(self, bridge: RosBridge, stop_timeout_s: float = 0.35) -> None:
+        self.bridge = bridge
+        self.stop_timeout_s = stop_timeout_s
+        self.signal = 0
+        self.closed = threading.Event()
+        self._closing = threading.Event()
+        self._r, self._w = os.pipe()
+        os.set_blocking(self._w, False)
+        self._old = {s: signal.signal(s, self._handler) for s in (signal.SIGINT, signal.SIGTERM)}
+        self._old_fd = signal.set_wakeup_fd(self._w)
+        self._thread = threading.Thread(target=self._watch, name="stop watch", daemon=True)
+        self._thread.start()
+
+    def _handler(self, signum: int, frame: Any) -> None:
+        """The Python-level handler: nothing to do (the pipe carries the signal)."""
+
+    def _watch(self) -> None:
+        data = os.read(self._r, 1)
+        if not data or self.closed.is_set():
+            return
+        self.signal = data[0]
+        name = signal.Signals(self.signal).name
+        self.bridge.log(f"ackernav: {name}: stopping (zero on "
+                        f"{self.bridge.options.cmd_vel_topic})")
+        self.bridge.request_stop()
+        if self._closing.wait(self.stop_timeout_s):
+            return
+        self.bridge.flush_zero()
+        self.bridge.log(f"ackernav: {name}: the mission thread is still computing after "
+                        f"{self.stop_timeout_s} s; robot stopped, exiting now", error=True)
+        sys.stderr.flush()
+        os._exit(0)
+
+    def closing(self) -> None:
+        """The main thread is closing the node: no forced exit from now on."""
+        self._closing.set()
+
+    def close(self) -> None:
+        """Restore the handlers and end the watch thread."""
+        self.closed.set()
+        signal.set_wakeup_fd(self._old_fd)
+        for s, h in self._old.items():
+            signal.signal(s, h)
+        os.write(self._w, b"\0")
+        self._thread.join(timeout=1.0)
+        os.close(self._r)
+        os.close(self._w)
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """``python -m ackernav.interop.ros2.mission_node PARAMS.yaml``."""
-    from ackernav.interop.ros2.node import RosBridge
-    from ackernav.interop.ros2.params import load_node_params
-
+    """``python -m ackernav.interop.ros2.mission_node PARAMS.yaml``: 0 when stopped by
+    SIGINT/SIGTERM, 1 after an ackernav error at run time (no odometry), 2 for bad
+    parameters or a missing ROS 2."""
     args = list(sys.argv[1:] if argv is None else argv)
     if len(args) != 1:
         print("usage: python -m ackernav.interop.ros2.mission_node PARAMS.yaml",
               file=sys.stderr)
         return 2
     try:
-        ros, mission = load_node_params(args[0])
-        from ackernav.robot.profile import load_profile
-
-        bridge = RosBridge(ros, load_profile(mission.profile))
+        return run_node(args[0])
     except AckernavError as exc:
         print(f"ackernav: error: {exc}", file=sys.stderr)
         return 2
+
+
+def run_node(params: str, warm_up: bool | None = None) -> int:
+    """Load ``params``, start the node, warm up, serve until SIGINT/SIGTERM."""
+    import dataclasses
+
+    from ackernav.interop.ros2.node import NodeStopped, RosBridge
+    from ackernav.interop.ros2.params import load_node_params
+    from ackernav.robot.profile import load_profile
+
+    ros, mission = load_node_params(params)
+    if warm_up is not None:
+        mission = dataclasses.replace(mission, warm_up=warm_up)
+    bridge = RosBridge(ros, load_profile(mission.profile))
+    watch = StopWatch(bridge)
+    t0 = time.monotonic()
+    rc = 0
     try:
-        MissionNode(bridge, mission).spin()
-    except KeyboardInterrupt:
+        node = MissionNode(bridge, mission)
+        record = node.warm_up()
+        if not bridge.stopping.is_set():
+            node.ready({**record, "startup_s": round(time.monotonic() - t0, 3)})
+            node.spin()
+    except NodeStopped:
         pass
     except AckernavError as exc:
-        print(f"ackernav: error: {exc}", file=sys.stderr)
-        return 1
+        message = f"ackernav: error: {exc}; robot stopped"
+        bridge.log(message, error=True)
+        bridge.publish_status({"outcome": "error", "error": str(exc),
+                               "error_type": type(exc).__name__, "robot_stopped": True})
+        print(message, file=sys.stderr)
+        rc = 1
     finally:
+        watch.closing()
         bridge.close()
-    return 0
+        watch.close()
+    return rc
 
 
 if __name__ == "__main__":  # pragma: no cover

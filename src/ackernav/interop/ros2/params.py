@@ -33,6 +33,8 @@ class Ros2Options:
     goal_topic: str = opt("/goal_pose")
     park_topic: str = opt("/park")
     status_topic: str = opt("/ackernav/status")
+    map_to_odom_topic: str = opt("/ackernav/map_to_odom",
+                                 doc="map -> odom as TransformStamped where tf2_msgs is missing")
     map_frame_id: str = opt("map")
     odom_frame_id: str = opt("odom")
     base_frame_id: str = opt("base_link")
@@ -43,7 +45,14 @@ class Ros2Options:
     scan_queue: int = opt(200, gt=0, le=100_000)
     wait_for_odom_s: float = opt(5.0, gt=0.0, le=120.0)
     command_period_s: float = opt(0.05, gt=0.0, le=0.25,
-                                  doc="/cmd_vel repeat period (hunter_ros2 times out)")
+                                  doc="/cmd_vel period (hunter_ros2 times out)")
+    command_hold_s: float = opt(0.1, ge=0.0, le=0.5,
+                                doc="a mission's command is repeated this long past its "
+                                    "step before the keeper sends zero")
+    zero_tail_s: float = opt(0.5, ge=0.0, le=10.0,
+                             doc="zero commands after a mission before /cmd_vel goes quiet")
+    flush_timeout_s: float = opt(0.2, gt=0.0, le=2.0,
+                                 doc="wait this long for the last zero command's acks")
 
 
 @dataclass(frozen=True)
@@ -64,6 +73,7 @@ class MissionNodeOptions:
     park_method: str = opt("planned", choices=("planned", "scripted"))
     max_time_s: float = opt(300.0, gt=0.0, le=7200.0)
     seed: int = opt(0, ge=0)
+    warm_up: bool = opt(True, doc="compile the numba kernels before accepting requests")
 
     def __post_init__(self) -> None:
         if not self.scene and not self.map_file:
