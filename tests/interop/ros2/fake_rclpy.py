@@ -1,7 +1,11 @@
-"""A small stand-in for rclpy (tests only; injected through ``sys.modules``): nodes record
-their publishers and subscriptions, ``FakeNode.push`` delivers a message to the
-subscriptions of a topic synchronously, and messages are rosbags' ROS 2 Humble classes,
-serialised to CDR bytes as rclpy does."""
+"""A small stand-in for rclpy (tests only; injected through ``sys.modules``), kept for what
+the ``ros2`` extra's wheels cannot provide: ``tf2_msgs`` (no wheel exists; /tf, /tf_static
+and the laser-mount check need it) and synchronous delivery (``FakeNode.push`` hands a
+message to the subscriptions of a topic at once, so a lock-step rig can step a simulator
+between two commands; real DDS delivers asynchronously). Everything else is tested on the
+real rclpy over Fast DDS (``test_dds_*.py``). Nodes record their publishers and
+subscriptions; messages are rosbags' ROS 2 Humble classes, serialised to CDR bytes as rclpy
+does."""
 
 from __future__ import annotations
 
@@ -26,6 +30,9 @@ class FakePublisher:
     def publish(self, msg: Any) -> None:
         assert isinstance(msg, self.cls), f"{self.topic}: {type(msg)} is not {self.cls}"
         self.messages.append(msg)
+
+    def wait_for_all_acked(self, timeout: Any = None) -> bool:
+        return True
 
 
 @dataclass
@@ -52,19 +59,29 @@ class FakeNode:
         self.name = name
         self.publishers: list[FakePublisher] = []
         self.subscriptions: list[FakeSubscription] = []
+        self.timers: list[Any] = []
         self.logger = FakeLogger()
         self.destroyed = False
 
-    def create_publisher(self, cls: Any, topic: str, qos: Any) -> FakePublisher:
+    context = None
+
+    def create_publisher(self, cls: Any, topic: str, qos: Any,
+                         event_callbacks: Any = None) -> FakePublisher:
         pub = FakePublisher(topic, cls, qos)
         self.publishers.append(pub)
         return pub
 
-    def create_subscription(self, cls: Any, topic: str, callback: Any, qos: Any
-                            ) -> FakeSubscription:
+    def create_subscription(self, cls: Any, topic: str, callback: Any, qos: Any,
+                            event_callbacks: Any = None) -> FakeSubscription:
         sub = FakeSubscription(topic, cls, callback, qos)
         self.subscriptions.append(sub)
         return sub
+
+    def create_timer(self, period_s: float, callback: Any) -> None:
+        self.timers.append(callback)
+
+    def get_topic_names_and_types(self) -> list[tuple[str, list[str]]]:
+        return []
 
     def get_logger(self) -> FakeLogger:
         return self.logger
@@ -86,7 +103,7 @@ class FakeNode:
 
 
 class FakeExecutor:
-    def __init__(self) -> None:
+    def __init__(self, context: Any = None) -> None:
         self.nodes: list[FakeNode] = []
         self._stop = threading.Event()
 
@@ -96,8 +113,9 @@ class FakeExecutor:
     def spin(self) -> None:
         self._stop.wait()
 
-    def shutdown(self) -> None:
+    def shutdown(self, timeout_sec: float | None = None) -> bool:
         self._stop.set()
+        return True
 
 
 class DurabilityPolicy:
@@ -105,10 +123,30 @@ class DurabilityPolicy:
     TRANSIENT_LOCAL = "transient_local"
 
 
+class ReliabilityPolicy:
+    RELIABLE = "reliable"
+    BEST_EFFORT = "best_effort"
+
+
+class HistoryPolicy:
+    KEEP_LAST = "keep_last"
+
+
 @dataclass(frozen=True)
 class QoSProfile:
     depth: int
     durability: str = DurabilityPolicy.VOLATILE
+    reliability: str = ReliabilityPolicy.RELIABLE
+    history: str = HistoryPolicy.KEEP_LAST
+
+
+class _Callbacks:
+    def __init__(self, **kw: Any) -> None:
+        self.__dict__.update(kw)
+
+
+class ExternalShutdownException(Exception):
+    pass
 
 
 class FakeRclpy:
@@ -135,14 +173,26 @@ def install(monkeypatch: pytest.MonkeyPatch) -> FakeRclpy:
         state.nodes.append(node)
         return node
 
-    def init() -> None:
+    def init(signal_handler_options: Any = None) -> None:
         state.initialised = True
+
+    def try_shutdown() -> None:
+        state.initialised = False
 
     rclpy.ok = lambda: state.initialised  # type: ignore[attr-defined]
     rclpy.init = init  # type: ignore[attr-defined]
+    rclpy.try_shutdown = try_shutdown  # type: ignore[attr-defined]
     rclpy.create_node = create_node  # type: ignore[attr-defined]
     executors = types.ModuleType("rclpy.executors")
     executors.SingleThreadedExecutor = FakeExecutor  # type: ignore[attr-defined]
+    executors.ExternalShutdownException = ExternalShutdownException  # type: ignore[attr-defined]
+    events = types.ModuleType("rclpy.event_handler")
+    events.PublisherEventCallbacks = _Callbacks  # type: ignore[attr-defined]
+    events.SubscriptionEventCallbacks = _Callbacks  # type: ignore[attr-defined]
+    signals = types.ModuleType("rclpy.signals")
+    signals.SignalHandlerOptions = types.SimpleNamespace(NO="no")  # type: ignore[attr-defined]
+    duration = types.ModuleType("rclpy.duration")
+    duration.Duration = _Callbacks  # type: ignore[attr-defined]
     serialization = types.ModuleType("rclpy.serialization")
     serialization.serialize_message = (  # type: ignore[attr-defined]
         lambda msg: bytes(ts.serialize_cdr(msg, msg.__msgtype__)))
@@ -151,11 +201,17 @@ def install(monkeypatch: pytest.MonkeyPatch) -> FakeRclpy:
     qos = types.ModuleType("rclpy.qos")
     qos.QoSProfile = QoSProfile  # type: ignore[attr-defined]
     qos.DurabilityPolicy = DurabilityPolicy  # type: ignore[attr-defined]
+    qos.ReliabilityPolicy = ReliabilityPolicy  # type: ignore[attr-defined]
+    qos.HistoryPolicy = HistoryPolicy  # type: ignore[attr-defined]
+    qos.qos_profile_sensor_data = QoSProfile(  # type: ignore[attr-defined]
+        depth=5, reliability=ReliabilityPolicy.BEST_EFFORT)
     rclpy.executors = executors  # type: ignore[attr-defined]
     rclpy.serialization = serialization  # type: ignore[attr-defined]
     rclpy.qos = qos  # type: ignore[attr-defined]
     for name, mod in (("rclpy", rclpy), ("rclpy.executors", executors),
-                      ("rclpy.serialization", serialization), ("rclpy.qos", qos)):
+                      ("rclpy.serialization", serialization), ("rclpy.qos", qos),
+                      ("rclpy.event_handler", events), ("rclpy.signals", signals),
+                      ("rclpy.duration", duration)):
         monkeypatch.setitem(sys.modules, name, mod)
     packages: dict[str, types.ModuleType] = {}
     for full, cls in ts.types.items():

@@ -122,7 +122,7 @@ class CommandKeeper:
                 # period late, then keep the period.
                 grace = 0.5 * self.period_s if self._by_mission else 0.0
                 due = self._last_pub + self.period_s + grace
-                active = self._engaged or now < self._active_until
+                active = self._engaged or self._halted or now < self._active_until
                 if active and now >= due - 1e-4:
                     if now < self._valid_until:
                         self._held += 1

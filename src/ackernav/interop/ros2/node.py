@@ -160,6 +160,12 @@ class RosBridge:
                      f"map -> odom published as geometry_msgs/TransformStamped on "
                      f"{o.map_to_odom_topic}, no tf check of the laser mount (source a ROS 2 "
                      "install with tf2_msgs for /tf)")
+        self._topics = {t: _TYPES[k] for k, t in (
+            ("scan", o.scan_topic), ("odom", o.odom_topic), ("goal", o.goal_topic),
+            ("park", o.park_topic), ("cmd_vel", o.cmd_vel_topic), ("plan", o.plan_topic),
+            ("amcl_pose", o.amcl_pose_topic), ("status", o.status_topic))}
+        # rmw_fastrtps reports no incompatible-type event: the graph is checked instead.
+        self._node.create_timer(o.graph_check_period_s, self._check_graph)
         self._executor = rclpy.executors.SingleThreadedExecutor(context=self._node.context)
         self._executor.add_node(self._node)
         self._thread = threading.Thread(target=self._spin, name="rclpy spin", daemon=True)
@@ -201,6 +207,16 @@ class RosBridge:
             f"'{topic}': a {other}'s QoS is incompatible with ours ({policy}): ackernav reads "
             "/scan and /odom best effort (sensor data), publishes /cmd_vel reliable and its "
             "status latched; change the other side's QoS"), f"topic:{topic}", publish=True)
+
+    def _check_graph(self) -> None:
+        """A topic of ours that another node uses with another type is an error."""
+        for name, types in self._node.get_topic_names_and_types():
+            want = self._topics.get(name)
+            other = [t for t in types if t != want]
+            if want is not None and other:
+                self._fail(TopicError(
+                    f"'{name}': another node uses this topic as {other[0]}; ackernav expects "
+                    f"{want}"), f"topic:{name}", publish=True)
 
     def _type_error(self, topic: str, key: str) -> None:
         self._fail(TopicError(
@@ -355,12 +371,14 @@ class RosBridge:
 
     def flush_zero(self) -> None:
         """Publish zero on /cmd_vel (and only zero from now on) and wait up to
-        ``flush_timeout_s`` until every reliable subscriber has acknowledged it."""
+        ``flush_timeout_s`` until every reliable subscriber has acknowledged it (and the
+        last status)."""
         from rclpy.duration import Duration
 
         self.keeper.halt()
-        self._pubs["cmd_vel"].wait_for_all_acked(
-            Duration(nanoseconds=int(self.options.flush_timeout_s * 1e9)))
+        timeout = Duration(nanoseconds=int(self.options.flush_timeout_s * 1e9))
+        for key in ("cmd_vel", "status"):
+            self._pubs[key].wait_for_all_acked(timeout)
 
     def close(self) -> None:
         """End on a zero command (flushed to the subscribers), stop the keeper and the spin

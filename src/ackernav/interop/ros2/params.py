@@ -51,6 +51,8 @@ class Ros2Options:
                                     "step before the keeper sends zero")
     zero_tail_s: float = opt(0.5, ge=0.0, le=10.0,
                              doc="zero commands after a mission before /cmd_vel goes quiet")
+    graph_check_period_s: float = opt(1.0, gt=0.0, le=60.0,
+                                      doc="how often topic types are checked")
     flush_timeout_s: float = opt(0.2, gt=0.0, le=2.0,
                                  doc="wait this long for the last zero command's acks")
 
