@@ -1,7 +1,7 @@
 # Parameters of the ackernav ROS 2 node (ROS 2 parameters-file layout, as
 # `--ros-args --params-file` reads it). Start it with
-#   source /opt/ros/humble/setup.bash
-#   python -m ackernav.interop.ros2.mission_node config/ros2_node.yaml
+#   pip install 'ackernav[ros2]'    (or source a ROS 2 Jazzy/Humble setup.bash)
+#   ackernav ros2 node config/ros2_node.yaml
 # Every key is optional except one of scene / map_file; unknown keys, wrong types and
 # out-of-range values are errors naming this file and the key (see docs/real_robot.md).
 ackernav:
@@ -17,8 +17,9 @@ ackernav:
     inflation_radius_m: 0.5       # the thesis's inflation
     park_side: right              # side for /park requests given as x,y,yaw,length,depth
     park_method: planned          # planned (ours) | scripted (thesis)
-    max_time_s: 300.0
+    max_time_s: 300.0             # wall-clock seconds per request
     seed: 0
+    warm_up: true                 # compile the kernels before accepting requests
     # Topics (hunter_ros2: /cmd_vel in, /odom out; urg_node: /scan)
     scan_topic: /scan
     odom_topic: /odom
@@ -29,7 +30,8 @@ ackernav:
     amcl_pose_topic: /amcl_pose
     goal_topic: /goal_pose        # geometry_msgs/PoseStamped, RViz's "2D Goal Pose"
     park_topic: /park             # std_msgs/String: right | left | slot name | x,y,yaw,length,depth
-    status_topic: /ackernav/status  # std_msgs/String: each mission's summary as JSON
+    status_topic: /ackernav/status  # std_msgs/String (latched): state, summaries, errors as JSON
+    map_to_odom_topic: /ackernav/map_to_odom  # map -> odom as TransformStamped without tf2_msgs
     # Frames: urg_node's laser_frame_id and the static transform base_link -> laser_link
     map_frame_id: map
     odom_frame_id: odom
@@ -37,5 +39,9 @@ ackernav:
     laser_frame_id: laser_link
     mount_tolerance_m: 0.02       # tf mount vs the profile's laser_mount
     mount_tolerance_rad: 0.02
-    command_period_s: 0.05        # /cmd_vel repeat period
+    command_period_s: 0.05        # /cmd_vel period (20 Hz, wall clock)
+    command_hold_s: 0.1           # a command is repeated this long past its step, then zero
+    zero_tail_s: 0.5              # zero commands after a mission before /cmd_vel goes quiet
+    graph_check_period_s: 1.0     # topic types checked this often
+    flush_timeout_s: 0.2          # wait for the last zero command's acks on stop
     wait_for_odom_s: 5.0

@@ -348,3 +348,36 @@ def test_amcl_pose_carries_the_pose_source_covariance(rclpy: fake_rclpy.FakeRclp
     _stamp, pose, got = m.pose_with_covariance_from_msg(rclpy.node.published("/amcl_pose")[-1])
     np.testing.assert_allclose(pose, [1.0, 2.0, 0.1], atol=1e-12)
     np.testing.assert_allclose(got, cov, atol=1e-12)
+
+
+def test_lock_step_over_the_node_gives_the_in_process_commands(
+        rclpy: fake_rclpy.FakeRclpy, bridge: RosBridge, profile: RobotProfile) -> None:
+    """The same goal, seed and noise-free simulator: in-process (SimRobot) and through the
+    node's topics (CDR messages both ways, the simulator's clock) give the same commands."""
+    from ackernav.geometry.se2 import Pose2D
+    from ackernav.missions.goto import drive
+    from ackernav.sim.simulator import SimRobot
+
+    node_, _ = _mission_node(rclpy, bridge, profile)
+    rclpy.node.push("/goal_pose", m.pose_stamped_to_msg(0, [8.0, 4.3, 0.0], "map"))
+    s = node_.poll()
+    assert s is not None and s["reached_estimate"], s
+    over_ros = [m.twist_from_msg(c) for c in rclpy.node.published("/cmd_vel")]
+
+    world = load_world("public_parking")
+    sim = Simulator(world, profile, SimOptions(noise="none"))
+    robot = SimRobot(sim)
+    robot.reset(0, world.start_pose)
+    sent: list[Twist] = []
+    p = world.start_pose
+    drive(robot, world, Pose2D(8.0, 4.3, 0.0), node_._stack_options(), initial_pose=p,
+          seed=0, max_time_s=90.0,
+          on_tick=lambda t, obs, pose, cmd: sent.append(node_.robot.command_twist(cmd)))
+    # Over ROS the first command is the runner's zero-length start step and the last the
+    # stop; in-process on_tick sees the driving ones.
+    assert over_ros[0] == Twist(0.0, 0.0) and len(over_ros) >= len(sent) + 1 > 100
+    got = np.array([(c.v_mps, c.omega_radps) for c in over_ros[1:len(sent) + 1]])
+    want = np.array([(c.v_mps, c.omega_radps) for c in sent])
+    # LaserScan carries its angles as float32: the beams land a few 1e-8 rad apart, which
+    # moves the commands by about 1e-6 (the in-process scans keep float64 angles).
+    np.testing.assert_allclose(got, want, rtol=0.0, atol=1e-5)

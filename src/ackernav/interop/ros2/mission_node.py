@@ -236,6 +236,10 @@ class MissionNode:
         now = self._odom_pose()
         self._anchor = None if now is None else (start.as_array(), now)
         overruns = getattr(self.robot, "overruns", 0)
+        latencies = getattr(self.robot, "scan_to_cmd_s", None)
+        if latencies is not None:
+            latencies.clear()
+        keeper0 = self.bridge.keeper.stats() if getattr(self.robot, "realtime", False) else None
         try:
             with self._engaged():
                 s = mission(start)
@@ -243,6 +247,16 @@ class MissionNode:
             self.pose = self.current_pose()
         if hasattr(self.robot, "overruns"):
             s["command_overruns"] = int(getattr(self.robot, "overruns", 0)) - int(overruns)
+        if latencies:
+            ms = np.asarray(latencies, dtype=float) * 1e3
+            s["scan_to_cmd_ms"] = {"median": round(float(np.median(ms)), 2),
+                                   "p99": round(float(np.percentile(ms, 99)), 2),
+                                   "n": int(ms.size)}
+        if keeper0 is not None:
+            k = self.bridge.keeper.stats()
+            s["cmd_vel"] = {"published": k.published - keeper0.published,
+                            "keeper_repeats": k.held - keeper0.held,
+                            "keeper_zero": k.safe - keeper0.safe}
         self.pose = Pose2D(*s["final_pose_estimate"])
         now = self._odom_pose()
         self._anchor = None if now is None else (self.pose.as_array(), now)

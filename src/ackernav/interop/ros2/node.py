@@ -25,6 +25,7 @@ from __future__ import annotations
 import contextlib
 import math
 import threading
+import time
 from collections import deque
 from typing import TYPE_CHECKING, Any
 
@@ -115,6 +116,7 @@ class RosBridge:
         self._lock = threading.Lock()
         self.stopping = threading.Event()
         self.scans: deque[LaserScan] = deque(maxlen=o.scan_queue)
+        self._arrivals: deque[tuple[int, float]] = deque(maxlen=o.scan_queue)
         self.odom: Odometry | None = None
         self.odom_count = 0
         self.transforms: dict[tuple[str, str], m.Transform] = {}
@@ -268,6 +270,7 @@ class RosBridge:
                 return
             self._clear("frame")
             self.scans.append(scan)
+            self._arrivals.append((scan.stamp_ns, time.monotonic()))
 
     def _odom(self, msg: Any) -> None:
         wheelbase = self.profile.wheelbase_m if self.profile is not None else None
@@ -361,6 +364,11 @@ class RosBridge:
         else:
             logger.info(text)
 
+    def arrival_s(self, stamp_ns: int) -> float | None:
+        """When (``time.monotonic``) the scan stamped ``stamp_ns`` arrived, if still kept."""
+        with self._lock:
+            return next((t for s, t in reversed(self._arrivals) if s == stamp_ns), None)
+
     def scans_since(self, stamp_ns: int) -> tuple[LaserScan, ...]:
         """Scans newer than ``stamp_ns`` (the ``LaserSource`` of ``CanRobot``); raises the
         frame or mount error if one was seen."""
@@ -417,6 +425,9 @@ class Ros2Robot:
         self._last_scan_ns = 0
         self._deadline: float | None = None
         self.overruns = 0
+        self._scan_arrival: float | None = None
+        #: seconds from a scan's arrival to the first command computed after it
+        self.scan_to_cmd_s: deque[float] = deque(maxlen=100_000)
         wait = bridge.options.wait_for_odom_s
         end = self.clock.monotonic() + wait
         while bridge.odom is None:
@@ -464,6 +475,8 @@ class Ros2Robot:
         scans = self.bridge.scans_since(self._last_scan_ns)
         if scans:
             self._last_scan_ns = scans[-1].stamp_ns
+            if self.realtime:
+                self._scan_arrival = self.bridge.arrival_s(self._last_scan_ns)
         odom = self.bridge.odom
         assert odom is not None
         return Observation(self.clock.time_ns(), odom, scans)
@@ -473,6 +486,9 @@ class Ros2Robot:
         o = self.bridge.options
         self.bridge.keeper.set(twist, duration_s + o.command_hold_s)
         now = self.clock.monotonic()
+        if self._scan_arrival is not None:
+            self.scan_to_cmd_s.append(now - self._scan_arrival)
+            self._scan_arrival = None
         if self._deadline is None or duration_s <= 0.0:
             self._deadline = now
         self._deadline += duration_s
