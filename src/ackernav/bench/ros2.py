@@ -62,9 +62,9 @@ class _Monitor:
     """Records /cmd_vel and the status, sends requests (rclpy in this process)."""
 
     def __init__(self, domain: int) -> None:
-        from ackernav.interop.ros2 import runtime as rt
-
         import importlib
+
+        from ackernav.interop.ros2 import runtime as rt
 
         rclpy: Any = rt.rclpy()
         context: Any = importlib.import_module("rclpy.context")
