@@ -177,3 +177,52 @@ def test_a_topic_of_the_wrong_type_is_an_error_on_the_status(tmp_path: Path) -> 
             mon.node.destroy_publisher(wrong)
         err = next(s for s in mon.status if s.get("error_type") == "TopicError")
         assert "'/scan'" in err["error"] and "sensor_msgs/msg/LaserScan" in err["error"]
+
+
+def test_nan_and_inf_bursts_in_the_scans_do_not_stop_a_goal(tmp_path: Path) -> None:
+    # Every 2 s a burst of 4 scans (0.1 s) of NaN and +inf beams only.
+    sim, node = _nodes(tmp_path, ("--nan-burst-every", "2"), warm_up=False,
+                       pose_source="odometry")
+    logs = (sim, node)
+    try:
+        with dds.monitor() as mon:
+            mon.wait_status("state", "ready", 120, logs)
+            n = len(mon.status)
+            mon.send_goal(*GOAL)
+            s = mon.wait_summary(n, 120, logs)
+            assert s.get("reached_estimate"), s
+            x, y, _ = mon.truth[-1]
+            assert math.hypot(x - GOAL[0], y - GOAL[1]) <= 0.25
+    finally:
+        node.stop()
+        sim.stop()
+
+
+def test_a_robot_that_vanishes_stops_the_mission_and_the_next_goal_runs(
+        tmp_path: Path) -> None:
+    sim, node = _nodes(tmp_path, warm_up=False, pose_source="odometry")
+    try:
+        with dds.monitor() as mon:
+            mon.wait_status("state", "ready", 120, (sim, node))
+            n = len(mon.status)
+            mon.send_goal(*GOAL)
+            mon.wait_for(lambda: any(c[1] > 0.1 for c in mon.cmds), 120, "driving",
+                         (sim, node))
+            sim.popen.kill()                      # the robot's driver dies
+            sim.popen.wait()
+            s = mon.wait_summary(n, 60, (node,))
+            assert s["outcome"] == "error" and s["error_type"] == "NoScansError", s
+            time.sleep(0.3)
+            assert (mon.cmds[-1][1], mon.cmds[-1][2]) == (0.0, 0.0)
+            sim = dds.start(["ros2", "sim", SCENE, "--start", "6.0,4.3,0.0"], tmp_path,
+                            "sim2")               # and comes back
+            n = len(mon.status)
+            mon.wait_for(lambda: len(mon.truth) > 0 and mon.truth[-1][0] > 5.9, 60,
+                         "the robot back", (sim, node))
+            mon.send_goal(*GOAL)
+            s = mon.wait_summary(n, 120, (sim, node))
+            assert s["request"] == "goal" and "outcome" not in s, s   # it ran, no error
+            assert node.popen.poll() is None
+    finally:
+        node.stop()
+        sim.stop()

@@ -93,8 +93,11 @@ class CommandKeeper:
             self._active_until = time.monotonic() + self.zero_tail_s
 
     def halt(self) -> None:
-        """Publish zero now and keep publishing zero; later :meth:`set` calls are ignored."""
+        """Publish zero now (once) and keep publishing zero every period; later :meth:`set`
+        calls are ignored."""
         with self._lock:
+            if self._halted:   # zero was sent and is repeated every period
+                return
             self._halted = True
             self._twist, self._valid_until = _ZERO, 0.0
             self._active_until = time.monotonic() + self.zero_tail_s
