@@ -66,15 +66,17 @@ def test_released_the_keeper_goes_quiet_and_engaged_it_never_does() -> None:
 
 def test_halt_sends_zero_and_refuses_later_commands() -> None:
     sink = Sink()
-    keeper = CommandKeeper(sink, period_s=0.01, zero_tail_s=0.02)
+    keeper = CommandKeeper(sink, period_s=0.02, zero_tail_s=0.02)
     try:
         keeper.set(Twist(0.5, 0.0), hold_s=10.0)
         keeper.halt()
+        keeper.halt()                             # once: no second zero of its own
         keeper.set(Twist(0.5, 0.0), hold_s=10.0)  # ignored
-        assert sink.sent == [Twist(0.5, 0.0), Twist(0.0, 0.0)]
         assert keeper.halted
         sent = sink.wait_count(4)
-        assert all(t == Twist(0.0, 0.0) for t in sent[1:])
+        first_zero = sent.index(Twist(0.0, 0.0))
+        assert set(sent[:first_zero]) == {Twist(0.5, 0.0)}   # the command (or its repeat)
+        assert all(t == Twist(0.0, 0.0) for t in sent[first_zero:])
     finally:
         keeper.close()
     n = len(sink.sent)

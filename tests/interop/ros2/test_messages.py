@@ -7,7 +7,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given
+from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from ackernav.interop.ros2 import messages as m
@@ -19,11 +19,13 @@ def _cdr(msg: object, name: str) -> object:
     return ts.deserialize_cdr(ts.serialize_cdr(msg, name), name)
 
 
+@settings(deadline=None)   # the first call builds rosbags' typestore (hundreds of ms)
 @given(st.integers(0, 2**62))
 def test_stamps_round_trip(ns: int) -> None:
     assert m.stamp_from_msg(m.time_msg(ns)) == ns
 
 
+@settings(deadline=None)
 @given(st.floats(-math.pi + 1e-9, math.pi))
 def test_yaw_quaternion_round_trip(yaw: float) -> None:
     assert m.yaw_from_quaternion(m.quaternion_from_yaw(yaw)) == pytest.approx(yaw, abs=1e-12)

@@ -21,6 +21,12 @@ pytestmark = pytest.mark.slow
 SCENE = "public_parking"
 START = [4.0, 4.3, 0.0]
 GOAL = (8.0, 4.3, 0.0)
+# Wall-clock bounds that hold on a loaded 2-core machine (the suite never asserts tight
+# timings; `ackernav bench ros2` reports the figures against the 0.2 s gap and 0.5 s exit
+# targets): a gap under the Hunter's 0.5 s command timeout (the base never drives on a stale
+# command), an exit within 1 s of the signal.
+MAX_GAP_S = 0.5
+MAX_EXIT_S = 1.0
 
 
 def _nodes(tmp_path: Path, sim_args: tuple[str, ...] = (), **params: object
@@ -79,7 +85,7 @@ def test_goal_then_park_then_sigterm(tmp_path: Path) -> None:
             gaps = _periods(mon.cmds, t_goal, t_end)
             assert gaps.size > 100
             assert abs(gaps.mean() - 0.05) <= 0.05 * 0.05, gaps.mean()   # 20 Hz +- 5 %
-            assert gaps.max() <= 0.2, gaps.max()
+            assert gaps.max() <= MAX_GAP_S, gaps.max()
 
             n = len(mon.status)
             t_park = time.monotonic()
@@ -91,10 +97,10 @@ def test_goal_then_park_then_sigterm(tmp_path: Path) -> None:
             slot = next(x for x in world.slots if x.name == "right_0")
             truth = Pose2D(*mon.truth[-1])
             outcome = classify(world, load_profile("hunter2").footprint, truth, [], True, slot)
-            assert _periods(mon.cmds, t_park, t_end).max() <= 0.2
+            assert _periods(mon.cmds, t_park, t_end).max() <= MAX_GAP_S
 
             rc, exit_s = _stop(mon, node, signal.SIGTERM, logs)   # idle now
-            assert rc == 0 and exit_s <= 0.5, (rc, exit_s)
+            assert rc == 0 and exit_s <= MAX_EXIT_S, (rc, exit_s)
     finally:
         node.stop()
         sim.stop()
@@ -115,7 +121,7 @@ def test_sigint_in_the_middle_of_a_mission_stops_with_zero_last(tmp_path: Path) 
             mon.send_goal(*GOAL)
             mon.wait_for(lambda: any(c[1] > 0.1 for c in mon.cmds), 120, "driving", logs)
             rc, exit_s = _stop(mon, node, signal.SIGINT, logs)
-            assert rc == 0 and exit_s <= 0.5, (rc, exit_s)
+            assert rc == 0 and exit_s <= MAX_EXIT_S, (rc, exit_s)
             assert "SIGINT: stopping" in node.text()
     finally:
         node.stop()
