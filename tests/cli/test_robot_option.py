@@ -43,15 +43,14 @@ def test_bad_robot_input(tmp_path: Any, capsys: pytest.CaptureFixture[str], argv
 
 
 def test_ros2_laser_without_rclpy_names_the_missing_package(
-        tmp_path: Any, capsys: pytest.CaptureFixture[str]) -> None:
+        tmp_path: Any, capsys: pytest.CaptureFixture[str],
+        monkeypatch: pytest.MonkeyPatch) -> None:
     pytest.importorskip("can")
-    try:
-        import rclpy  # noqa: F401
-    except ImportError:
-        pass
-    else:  # pragma: no cover - a machine with ROS 2
-        pytest.skip("rclpy is installed here")
+    import sys
+
+    monkeypatch.setitem(sys.modules, "rclpy", None)   # as without the ros2 extra
     rc = main(["navigate", "public_parking", "--goal", "8,4.3,0", "--robot", "can:virtual:x",
                "--laser", "ros2", "--start", "4,4.3,0", "-o", str(tmp_path / "run")])
     assert rc != 0
-    assert "rclpy" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert "rclpy" in err and "ackernav[ros2]" in err
