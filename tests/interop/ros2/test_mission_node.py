@@ -232,3 +232,23 @@ def test_a_robot_that_vanishes_stops_the_mission_and_the_next_goal_runs(
     finally:
         node.stop()
         sim.stop()
+
+
+def test_an_incompatible_qos_is_an_error_on_the_status(tmp_path: Path) -> None:
+    from geometry_msgs.msg import PoseStamped
+    from rclpy.qos import QoSProfile, ReliabilityPolicy
+
+    params = dds.write_params(tmp_path, scene=SCENE, initial_pose=START, warm_up=False,
+                              wait_for_odom_s=20.0)
+    with dds.monitor() as mon:
+        best_effort = QoSProfile(depth=10, reliability=ReliabilityPolicy.BEST_EFFORT)
+        pub = mon.node.create_publisher(PoseStamped, "/goal_pose", best_effort)
+        node = dds.start(["ros2", "node", str(params)], tmp_path, "node")
+        try:
+            mon.wait_for(lambda: any(s.get("error_type") == "TopicError" for s in mon.status),
+                         30, "a TopicError status", (node,))
+        finally:
+            node.stop()
+            mon.node.destroy_publisher(pub)
+        err = next(s for s in mon.status if s.get("error_type") == "TopicError")
+        assert "'/goal_pose'" in err["error"] and "RELIABILITY" in err["error"], err

@@ -381,3 +381,36 @@ def test_lock_step_over_the_node_gives_the_in_process_commands(
     # LaserScan carries its angles as float32: the beams land a few 1e-8 rad apart, which
     # moves the commands by about 1e-6 (the in-process scans keep float64 angles).
     np.testing.assert_allclose(got, want, rtol=0.0, atol=1e-5)
+
+
+def test_the_time_limit_is_in_seconds_of_the_clock_not_ticks() -> None:
+    from types import SimpleNamespace
+
+    from ackernav.interop.ros2.mission_node import MissionTimeLimit, _TimedRobot
+
+    class Clock:
+        t = 0.0
+
+        def monotonic(self) -> float:
+            return self.t
+
+    class Robot:
+        profile = None
+        steps = 0
+
+        def step(self, command: Any, duration_s: float) -> Any:
+            self.steps += 1
+            return SimpleNamespace()
+
+        def stop(self) -> None:
+            pass
+
+    clock, robot = Clock(), Robot()
+    timed = _TimedRobot(robot, clock, 1.0, "goal")  # type: ignore[arg-type]
+    timed.step(Twist(0.1, 0.0), 0.05)
+    clock.t = 0.9                       # two ticks, but 0.9 s: still allowed
+    timed.step(Twist(0.1, 0.0), 0.05)
+    clock.t = 1.2                       # three ticks (0.15 s of ticks), 1.2 s of clock
+    with pytest.raises(MissionTimeLimit, match="max_time_s = 1 s of wall-clock time"):
+        timed.step(Twist(0.1, 0.0), 0.05)
+    assert robot.steps == 2
