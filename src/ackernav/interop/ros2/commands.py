@@ -68,15 +68,21 @@ class CommandKeeper:
         self.stamps.append(now)
 
     def set(self, twist: Twist, hold_s: float) -> None:
-        """Publish ``twist`` now and repeat it for ``hold_s`` (then zero)."""
+        """Publish ``twist`` now (on the next period if a command went out less than half a
+        period ago) and repeat it for ``hold_s`` (then zero)."""
         with self._lock:
             if self._closed or self._halted:
                 return
             now = time.monotonic()
             self._twist, self._valid_until = twist, now + hold_s
             self._active_until = now + hold_s + self.zero_tail_s
-            self._send(twist, now)
-            self._by_mission = True
+            if self._published and now - self._last_pub < 0.5 * self.period_s:
+                # The keeper just filled a late step in: this command goes out on its
+                # next period, so two commands never come within half a period.
+                self._by_mission = False
+            else:
+                self._send(twist, now)
+                self._by_mission = True
         self._wake.set()
 
     def engage(self) -> None:
