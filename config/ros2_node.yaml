@@ -41,6 +41,7 @@ ackernav:
     mount_tolerance_rad: 0.02
     command_period_s: 0.05        # /cmd_vel period (20 Hz, wall clock)
     command_hold_s: 0.1           # a command is repeated this long past its step, then zero
+    max_catch_up_s: 0.25          # late steps catch up on the schedule up to this much
     zero_tail_s: 0.5              # zero commands after a mission before /cmd_vel goes quiet
     graph_check_period_s: 1.0     # topic types checked this often
     flush_timeout_s: 0.2          # wait for the last zero command's acks on stop

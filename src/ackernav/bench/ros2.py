@@ -159,6 +159,21 @@ def _mission(mon: _Monitor, send: Any, timeout_s: float,
     return s, {"first_cmd_ms": round((first - t0) * 1e3, 1), **_gaps(mon.cmds, first, t1)}
 
 
+def _park_outcome(scene: str, slot_name: str, truth: Any) -> str | None:
+    """The evaluator's class of the true final pose in the named slot (None for a search)."""
+    from ackernav.evaluation.outcome import classify
+    from ackernav.geometry.se2 import Pose2D
+    from ackernav.robot import load_profile
+    from ackernav.world import load_world
+
+    world = load_world(scene)
+    slot = next((s for s in world.slots if s.name == slot_name), None)
+    if slot is None or truth is None:
+        return None
+    return str(classify(world, load_profile("hunter2").footprint, Pose2D(*truth), [], True,
+                        slot).outcome)
+
+
 def run(args: argparse.Namespace) -> dict[str, Any]:
     """Start both nodes, run the goal (and the parking request), stop the node."""
     import yaml
@@ -205,7 +220,8 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
         if args.park:
             s, cmd = _mission(mon, lambda: mon.park(args.park), args.timeout_s, procs)
             out["park"] = {"manoeuvre_status": s.get("manoeuvre_status"),
-                           "true_pose": mon.truth, "command_overruns":
+                           "true_pose": mon.truth, "true_outcome": _park_outcome(
+                               args.scene, args.park, mon.truth), "command_overruns":
                            s.get("command_overruns"), **cmd}
             out["max_cmd_gap_ms"] = max(out["max_cmd_gap_ms"], cmd["max_gap_ms"])
         t = time.monotonic()

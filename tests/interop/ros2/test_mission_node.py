@@ -32,7 +32,7 @@ MAX_EXIT_S = 1.0
 def _nodes(tmp_path: Path, sim_args: tuple[str, ...] = (), **params: object
            ) -> tuple[dds.Proc, dds.Proc]:
     p = {"scene": SCENE, "initial_pose": START, "pose_source": "amcl", "max_time_s": 90.0,
-         **params}
+         "wait_for_odom_s": 60.0, **params}   # the robot node starts slowly on a busy machine
     sim = dds.start(["ros2", "sim", SCENE, *sim_args], tmp_path, "sim")
     node = dds.start(["ros2", "node", str(dds.write_params(tmp_path, **p))], tmp_path, "node")
     return sim, node

@@ -39,7 +39,7 @@ if TYPE_CHECKING:
     from ackernav.robot.interface import Observation, Robot
 
 __all__ = ["MissionNode", "MissionTimeLimit", "RosSink", "StopWatch", "main",
-           "parse_park_request"]
+           "parse_park_request", "run_node", "stack_options", "warm_up_node"]
 
 
 class MissionTimeLimit(AckernavError):
@@ -263,15 +263,7 @@ class MissionNode:
         return s
 
     def _stack_options(self) -> Any:
-        from ackernav.config import from_mapping
-        from ackernav.missions.stack import StackOptions
-
-        o = self.options
-        return from_mapping(StackOptions, {
-            "controller": o.controller, "pose_source": o.pose_source,
-            "inflation_radius_m": o.inflation_radius_m,
-            "controller_overrides": (("desired_linear_vel", o.desired_linear_vel),)
-            if o.controller == "rpp" else ()}, source="ros2 node")
+        return stack_options(self.options)
 
     def navigate(self, goal: Pose2D) -> dict[str, Any]:
         """Drive to ``goal`` (map frame) from the current estimate."""
@@ -351,18 +343,6 @@ class MissionNode:
                            f"stopped; the next request starts from ({p.x:.2f}, {p.y:.2f}, "
                            f"{math.degrees(p.yaw):.0f} deg)"}
 
-    def warm_up(self) -> dict[str, Any]:
-        """Compile the kernels before accepting requests (:mod:`.warmup`); the status topic
-        says ``warming_up`` then ``ready``."""
-        from ackernav.interop.ros2.warmup import warm_up
-
-        self.bridge.publish_status({"state": "warming_up"})
-        self.bridge.log("ackernav: warming up the kernels (a simulated goal and parking) "
-                        "before accepting requests")
-        record = warm_up(self.options, self._stack_options()) if self.options.warm_up else {
-            "warm_up_s": 0.0}
-        return record
-
     def ready(self, record: dict[str, Any] | None = None) -> None:
         """Say on the status topic that requests are accepted."""
         status = {"state": "ready", **(record or {})}
@@ -375,6 +355,31 @@ class MissionNode:
         while not self.bridge.stopping.is_set():
             if self.poll() is None:
                 self.bridge.stopping.wait(idle_s)
+
+
+def stack_options(o: MissionNodeOptions) -> Any:
+    """The navigation stack's options of the node's parameters."""
+    from ackernav.config import from_mapping
+    from ackernav.missions.stack import StackOptions
+
+    return from_mapping(StackOptions, {
+        "controller": o.controller, "pose_source": o.pose_source,
+        "inflation_radius_m": o.inflation_radius_m,
+        "controller_overrides": (("desired_linear_vel", o.desired_linear_vel),)
+        if o.controller == "rpp" else ()}, source="ros2 node")
+
+
+def warm_up_node(bridge: RosBridge, options: MissionNodeOptions) -> dict[str, Any]:
+    """Compile the kernels before accepting requests (:mod:`.warmup`), before waiting for
+    the robot's odometry; the status topic says ``warming_up`` (then ``ready``)."""
+    from ackernav.interop.ros2.warmup import warm_up as run
+
+    bridge.publish_status({"state": "warming_up"})
+    if not options.warm_up:
+        return {"warm_up_s": 0.0}
+    bridge.log("ackernav: warming up the kernels (a simulated goal and parking) before "
+               "accepting requests")
+    return run(options, stack_options(options))
 
 
 class StopWatch:
@@ -466,8 +471,8 @@ def run_node(params: str, warm_up: bool | None = None) -> int:
     t0 = time.monotonic()
     rc = 0
     try:
-        node = MissionNode(bridge, mission)
-        record = node.warm_up()
+        record = warm_up_node(bridge, mission)
+        node = MissionNode(bridge, mission)   # waits for odometry
         if not bridge.stopping.is_set():
             node.ready({**record, "startup_s": round(time.monotonic() - t0, 3)})
             node.spin()

@@ -408,9 +408,9 @@ class Ros2Robot:
     """A ROS 2 robot (hunter_ros2 on /cmd_vel) as a ``Robot``. On the wall clock (no
     ``clock`` given) ``step`` hands its command to the bridge's :class:`CommandKeeper` (sent
     at once, repeated every period while it holds, zero after) and sleeps until the step's
-    deadline, so the loop keeps its rate whatever the mission computes (an overrun restarts
-    the schedule and is counted); on an injected ``clock`` (a lock-step rig) it publishes
-    every ``command_period_s`` itself. Standing re-steers are lost: cmd_vel has no angle at
+    deadline, so the loop keeps its rate whatever the mission computes (a step a period late
+    is counted; the next ones catch up, up to ``max_catch_up_s``); on an injected ``clock``
+    (a lock-step rig) it publishes every ``command_period_s`` itself. Standing re-steers are lost: cmd_vel has no angle at
     zero speed. The bridge's ``stopping`` makes ``step`` raise :class:`NodeStopped`."""
 
     def __init__(self, profile: RobotProfile, bridge: RosBridge,
@@ -493,10 +493,11 @@ class Ros2Robot:
             self._deadline = now
         self._deadline += duration_s
         left = self._deadline - now
-        if left < -o.command_period_s:   # a whole period late: count it, restart the grid
+        if left < -o.command_period_s:   # a whole period late: an overrun
             self.overruns += 1
+        if left < -o.max_catch_up_s:     # far behind: restart the schedule from now
             self._deadline = now
-        elif left > 0.0:
+        elif left > 0.0:                 # else the next steps catch up (the rate holds)
             self._sleep(left)
 
     def _lock_step(self, twist: Twist, duration_s: float) -> None:

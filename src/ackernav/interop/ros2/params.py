@@ -49,6 +49,9 @@ class Ros2Options:
     command_hold_s: float = opt(0.1, ge=0.0, le=0.5,
                                 doc="a mission's command is repeated this long past its "
                                     "step before the keeper sends zero")
+    max_catch_up_s: float = opt(0.25, ge=0.0, le=5.0,
+                                doc="late steps catch up on the schedule up to this much, "
+                                    "further behind it restarts")
     zero_tail_s: float = opt(0.5, ge=0.0, le=10.0,
                              doc="zero commands after a mission before /cmd_vel goes quiet")
     graph_check_period_s: float = opt(1.0, gt=0.0, le=60.0,
