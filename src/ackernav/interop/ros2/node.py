@@ -411,7 +411,8 @@ class Ros2Robot:
     deadline, so the loop keeps its rate whatever the mission computes (a step a period late
     is counted; the next ones catch up, up to ``max_catch_up_s``); on an injected ``clock``
     (a lock-step rig) it publishes every ``command_period_s`` itself. Standing re-steers are
-    lost: cmd_vel has no angle at zero speed. The bridge's ``stopping`` makes ``step`` raise :class:`NodeStopped`."""
+    lost: cmd_vel has no angle at zero speed. The bridge's ``stopping`` makes ``step``
+    raise :class:`NodeStopped`."""
 
     def __init__(self, profile: RobotProfile, bridge: RosBridge,
                  clock: Clock | None = None) -> None:
