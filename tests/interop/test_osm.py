@@ -9,6 +9,7 @@ from ackernav.interop.osm import OsmImportError, import_osm, parse_bbox
 
 PBF = dataset("osm/liechtenstein/liechtenstein-2013-08-03.osm.pbf")
 VADUZ = (47.130, 9.518, 47.136, 9.526)
+BALZERS = (47.062, 9.497, 47.0655, 9.503)  # its south-east edge cuts a wall and buildings
 
 
 def test_parse_bbox_normalises():
@@ -58,3 +59,69 @@ def test_empty_bbox_and_unreadable_file(tmp_path):
         import_osm(bad)
     with pytest.raises(OsmImportError, match="file not found"):
         import_osm(tmp_path / "missing.osm")
+
+
+def _clipped_extract(path, box):
+    """A bbox-clipped extract as city extracts are cut: the nodes inside the box, every way
+    with a node inside (its outside node references left dangling), every relation with such
+    a way as a member."""
+    import osmium
+
+    nodes: set[int] = set()
+    ways: set[int] = set()
+
+    class Select(osmium.SimpleHandler):
+        def node(self, n):
+            if box[0] <= n.location.lat <= box[2] and box[1] <= n.location.lon <= box[3]:
+                nodes.add(n.id)
+
+        def way(self, w):
+            if any(r.ref in nodes for r in w.nodes):
+                ways.add(w.id)
+
+    Select().apply_file(str(PBF))
+    writer = osmium.SimpleWriter(str(path))
+
+    class Copy(osmium.SimpleHandler):
+        def node(self, n):
+            if n.id in nodes:
+                writer.add_node(n)
+
+        def way(self, w):
+            if w.id in ways:
+                writer.add_way(w)
+
+        def relation(self, r):
+            if any(m.type == "w" and m.ref in ways for m in r.members):
+                writer.add_relation(r)
+
+    try:
+        Copy().apply_file(str(PBF))
+    finally:
+        writer.close()
+    return len(nodes), len(ways)
+
+
+def test_clipped_extract_imports_cutting_or_dropping_incomplete_ways(tmp_path):
+    from ackernav.world import load_world, save_scene
+
+    clipped = tmp_path / "balzers-clipped.osm.pbf"
+    n_nodes, n_ways = _clipped_extract(clipped, BALZERS)
+    assert n_nodes > 500 and n_ways > 100
+    result = import_osm(clipped, name="balzers_clipped")
+    c = result.counts
+    # ways crossing the box edge lose their outside nodes: the wall across the box edge is
+    # cut to its inside part, the buildings across it are dropped, all counted
+    assert c["barriers_cut_incomplete"] == 1 and c["barriers"] >= 1
+    assert c["buildings_dropped_incomplete"] >= 10
+    assert c["buildings"] >= 40
+    full = import_osm(PBF, BALZERS)
+    assert full.counts["barriers_cut_incomplete"] == full.counts["buildings_dropped_incomplete"] \
+        == 0
+    assert c["buildings"] <= full.counts["buildings"]
+    assert all(o.geometry.is_valid for o in result.world.obstacles)
+    save_scene(result.world, tmp_path / "clipped.yaml")
+    back = load_world(tmp_path / "clipped.yaml")
+    assert len(back.obstacles) == len(result.world.obstacles)
+    assert back.is_free(__import__("shapely").geometry.Point(back.start_pose.x,
+                                                              back.start_pose.y), 0.99)

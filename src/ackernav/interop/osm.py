@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 import shapely
-from shapely.geometry import Point, Polygon, box
+from shapely.geometry import LineString, Point, Polygon, box
 from shapely.geometry.base import BaseGeometry
 
 from ackernav.errors import AckernavError, DependencyMissingError
@@ -60,8 +60,9 @@ def parse_bbox(text: str) -> tuple[tuple[float, float, float, float], bool]:
 
 def _read(path: Path, bbox: tuple[float, float, float, float] | None
           ) -> tuple[list[BaseGeometry], list[tuple[float, float]], list[BaseGeometry],
-                     tuple[float, float, float, float]]:
-    """Buildings, trees and barrier lines in lon/lat, and the data's extent."""
+                     tuple[float, float, float, float], dict[str, int]]:
+    """Buildings, trees and barrier lines in lon/lat, the data's extent, and the counts of
+    ways with nodes missing from the file (cut or dropped)."""
     try:
         import osmium
     except ImportError:
@@ -69,10 +70,14 @@ def _read(path: Path, bbox: tuple[float, float, float, float] | None
     from shapely import wkb
 
     factory = osmium.geom.WKBFactory()
+    # pyosmium 4 derives it from Exception, older releases from RuntimeError
+    bad_location: type[Exception] = getattr(osmium, "InvalidLocationError", RuntimeError)
     buildings: list[BaseGeometry] = []
     trees: list[tuple[float, float]] = []
     lines: list[BaseGeometry] = []
     ext = [math.inf, math.inf, -math.inf, -math.inf]  # minlat, minlon, maxlat, maxlon
+    dropped = {"buildings_dropped_incomplete": 0, "barriers_cut_incomplete": 0,
+               "barriers_dropped_incomplete": 0}
 
     def inside(lon: float, lat: float) -> bool:
         return bbox is None or (bbox[0] <= lat <= bbox[2] and bbox[1] <= lon <= bbox[3])
@@ -89,27 +94,49 @@ def _read(path: Path, bbox: tuple[float, float, float, float] | None
 
         def way(self, w: Any) -> None:
             if "barrier" not in w.tags:
+                if w.tags.get("building", "no") != "no" and not all(
+                        r.location.valid() for r in w.nodes):
+                    # the area assembler skips it: count it here
+                    dropped["buildings_dropped_incomplete"] += 1
                 return
-            try:
-                lines.append(wkb.loads(factory.create_linestring(w), hex=True))
-            except RuntimeError:
-                return  # missing node locations
+            runs = _located_runs(w.nodes)
+            if not runs:
+                dropped["barriers_dropped_incomplete"] += 1
+                return
+            if len(runs) > 1 or len(runs[0]) < len(w.nodes):
+                dropped["barriers_cut_incomplete"] += 1
+            lines.extend(LineString(run) for run in runs)
 
         def area(self, a: Any) -> None:
             if a.tags.get("building", "no") == "no":
                 return
             try:
                 buildings.append(wkb.loads(factory.create_multipolygon(a), hex=True))
-            except RuntimeError:
-                return
+            except (RuntimeError, bad_location):
+                # a clipped extract: a ring whose nodes lie outside the file
+                if not a.from_way():
+                    dropped["buildings_dropped_incomplete"] += 1
 
     try:
         Handler().apply_file(str(path), locations=True)
-    except (RuntimeError, ValueError, OSError) as exc:
+    except (RuntimeError, ValueError, OSError, bad_location) as exc:
         raise OsmImportError(f"{path}: cannot read as OpenStreetMap data ({exc})") from None
     if not math.isfinite(ext[0]):
         raise OsmImportError(f"{path}: no OpenStreetMap nodes in the file")
-    return buildings, trees, lines, (ext[0], ext[1], ext[2], ext[3])
+    return buildings, trees, lines, (ext[0], ext[1], ext[2], ext[3]), dropped
+
+
+def _located_runs(nodes: Any) -> list[list[tuple[float, float]]]:
+    """The way's node locations as runs of consecutive located nodes (lon, lat), each of two
+    or more nodes: a way of a clipped extract is cut where its nodes are missing."""
+    runs: list[list[tuple[float, float]]] = [[]]
+    for ref in nodes:
+        loc = ref.location
+        if loc.valid():
+            runs[-1].append((loc.lon, loc.lat))
+        elif runs[-1]:
+            runs.append([])
+    return [r for r in runs if len(r) >= 2]
 
 
 def _free_start(obstacles: list[BaseGeometry], bounds: tuple[float, float, float, float],
@@ -154,7 +181,7 @@ def import_osm(path: str | Path, bbox: tuple[float, float, float, float] | None 
         lat0, lon0, lat1, lon1 = bbox
         normalised = lat0 > lat1 or lon0 > lon1
         bbox = (min(lat0, lat1), min(lon0, lon1), max(lat0, lat1), max(lon0, lon1))
-    buildings, trees, lines, ext = _read(p, bbox)
+    buildings, trees, lines, ext, dropped = _read(p, bbox)
     box_ll = bbox if bbox is not None else ext
     clat, clon = (box_ll[0] + box_ll[2]) / 2, (box_ll[1] + box_ll[3]) / 2
     kx = math.radians(1.0) * _EARTH_RADIUS_M * math.cos(math.radians(clat)) * scale
@@ -167,7 +194,7 @@ def import_osm(path: str | Path, bbox: tuple[float, float, float, float] | None 
     hx, hy = (box_ll[3] - box_ll[1]) / 2 * kx, (box_ll[2] - box_ll[0]) / 2 * ky
     clip = box(-hx, -hy, hx, hy)
     obstacles: list[Obstacle] = []
-    counts = {"buildings": 0, "trees": 0, "barriers": 0}
+    counts = {"buildings": 0, "trees": 0, "barriers": 0, **dropped}
 
     def add_polygons(geom: BaseGeometry, kind: str, stem: str) -> int:
         geom = shapely.make_valid(geom).intersection(clip)
