@@ -69,3 +69,23 @@ def test_empty_and_useless_logs_raise_clear_errors(tmp_path: Path) -> None:
     assert len(read_carmen(p).scans) == 1
     with pytest.raises(CarmenError, match="cannot read"):
         read_carmen(tmp_path / "missing.log")
+
+
+def test_zero_or_constant_stamps_read_as_a_time_free_log() -> None:
+    zero = [f"FLASER 3 1 1 1 {k} 0 0 {k} 0 0 0 host 0" for k in range(4)]
+    log = parse_carmen(zero, "z.log")
+    assert len(log.scans) == 4 and not log.has_stamps and log.duration_s is None
+    assert all(s.stamp_ns == 0 for s in log.scans)
+    np.testing.assert_allclose(log.laser_poses[:, 0], [0, 1, 2, 3])
+    # a stamp that never changes (4294967295 in some logs) is no clock either
+    const = [f"FLASER 3 1 1 1 {k} 0 0 {k} 0 0 4.29497e+09 host 4.29497e+09" for k in range(3)]
+    assert not parse_carmen(const).has_stamps
+    timed = [f"FLASER 3 1 1 1 {k} 0 0 {k} 0 0 {10 + k} host {10 + k}" for k in range(3)]
+    t = parse_carmen(timed)
+    assert t.has_stamps and t.duration_s == pytest.approx(2.0)
+    assert t.head(2).has_stamps and t.head(2).duration_s == pytest.approx(1.0)
+
+
+def test_log_without_laser_lines_names_what_is_missing() -> None:
+    with pytest.raises(CarmenError, match=r"o\.log: no laser lines \(FLASER or ROBOTLASER1\)"):
+        parse_carmen(["ODOM 1 2 0.5 0 0 0 11.0 host 11.0"], "o.log")

@@ -53,3 +53,29 @@ def test_round_trip_is_exact(tmp_path) -> None:
 def test_malformed_input_names_the_line(text: str, needle: str) -> None:
     with pytest.raises(G2oError, match=needle):
         parse_g2o(text, "x.g2o")
+
+
+@pytest.mark.parametrize(("edge", "needle"), [
+    ("EDGE_SE2 11 12 1 0 0 0 0 0 0 0 0", r"g\.g2o:5: EDGE_SE2 11 -> 12: information matrix "
+     r"is all zero"),
+    ("EDGE_SE2 11 12 1 0 0 -5 0 0 10 0 10", r"g\.g2o:5: .*not positive definite"),
+    ("EDGE_SE2 11 12 1 0 0 1 2 0 1 0 1", r"g\.g2o:5: .*not positive definite"),
+])
+def test_bad_information_matrix_names_the_edge_line(tmp_path, edge: str, needle: str) -> None:
+    text = ("VERTEX_SE2 10 0 0 0\nVERTEX_SE2 11 1 0 0\nVERTEX_SE2 12 2 0 0\n"
+            "EDGE_SE2 10 11 1 0 0 1 0 0 1 0 1\n" + edge + "\n")
+    path = tmp_path / "g.g2o"
+    path.write_text(text)
+    with pytest.raises(G2oError, match=needle):
+        read_g2o(path)
+
+
+def test_disconnected_graph_names_the_loose_vertex(tmp_path) -> None:
+    text = ("VERTEX_SE2 10 0 0 0\nVERTEX_SE2 11 1 0 0\nVERTEX_SE2 12 2 0 0\n"
+            "VERTEX_SE2 13 3 0 0\nEDGE_SE2 10 11 1 0 0 1 0 0 1 0 1\n"
+            "EDGE_SE2 12 13 1 0 0 1 0 0 1 0 1\n")
+    path = tmp_path / "g.g2o"
+    path.write_text(text)
+    with pytest.raises(G2oError, match=r"g\.g2o:3: VERTEX_SE2 12 is not connected by edges to "
+                       r"vertex 10 \(the graph has 2 disconnected parts, 2 vertices apart\)"):
+        read_g2o(path)

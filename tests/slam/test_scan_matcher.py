@@ -91,6 +91,41 @@ def test_branch_and_bound_equals_brute_force() -> None:
                 for k in range(3) for r in range(-5, 6) for c in range(-5, 6))
     assert best == pytest.approx(brute[0], rel=1e-6)
     assert (a, dr, dc) == brute[1:]
+    # the second peak: the best shift farther than 2.5 cells from the first
+    a2, dr2, dc2, best2 = kern.bnb_search(fine, coarse, 4, cells, 5, -1.0, dr, dc, 2.5)
+    second = max(b for b in ((sum(fine[cells[k, i, 0] + r, cells[k, i, 1] + c]
+                                  if 0 <= cells[k, i, 0] + r < 40
+                                  and 0 <= cells[k, i, 1] + c < 50 else 0.0
+                                  for i in range(30)) / 30, k, r, c)
+                             for k in range(3) for r in range(-5, 6) for c in range(-5, 6))
+                 if (b[2] - dr) ** 2 + (b[3] - dc) ** 2 > 2.5 ** 2)
+    assert best2 == pytest.approx(second[0], rel=1e-6) and best2 < best
+    assert (a2, dr2, dc2) == second[1:]
+
+
+def test_repetitive_corridor_match_reports_its_second_peak() -> None:
+    """Identical doors every 3 m: a match shifted by one door scores as high as the true one,
+    so the second response (outside 1 m) is near the first; a unique corridor end is not."""
+    m = ScanMatcher()
+    doors = []
+    for k in range(-10, 11):
+        x0 = 3.0 * k
+        doors += [[x, y] for x in np.arange(x0, x0 + 2.0, 0.05) for y in (-1.0, 1.0)]
+        doors += [[x0 + 2.0, y] for y in np.arange(-1.3, -1.0, 0.05)]
+        doors += [[x0, y] for y in np.arange(1.0, 1.3, 0.05)]
+    walls = np.array(doors)
+    grid = m.build_grid(walls, extra_margin_m=3.0)
+    local = walls[np.abs(walls[:, 0]) < 6.0]
+    res = m.match(grid, local, np.array([0.4, 0.0, 0.0]), window_m=3.5, window_rad=0.1,
+                  ambiguity_radius_m=1.0, ambiguity_ratio=0.8)
+    assert res is not None and res.second_response >= 0.9 * res.response
+    end = walls[walls[:, 0] > 27.0]
+    end = np.vstack([end, [[33.0, y] for y in np.arange(-1.0, 1.0, 0.05)]])
+    grid_end = m.build_grid(np.vstack([walls, end]), extra_margin_m=3.0)
+    res_end = m.match(grid_end, end, np.array([0.3, 0.0, 0.0]), window_m=3.5, window_rad=0.1,
+                      ambiguity_radius_m=1.0, ambiguity_ratio=0.8)
+    assert res_end is not None and abs(res_end.pose[0]) < 0.1
+    assert res_end.second_response < 0.9 * res_end.response
 
 
 def test_splat_matches_dense_reference() -> None:

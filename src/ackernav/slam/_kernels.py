@@ -93,13 +93,16 @@ def score_at(grid: NDArray[np.float32], cells: NDArray[np.int64], a: int, dr: in
 
 @njit(cache=True)
 def bnb_search(fine: NDArray[np.float32], coarse: NDArray[np.float32], block: int,
-               cells: NDArray[np.int64], window: int, min_score: float
-               ) -> tuple[int, int, int, float]:
+               cells: NDArray[np.int64], window: int, min_score: float, ex_r: int = 0,
+               ex_c: int = 0, ex_radius: float = -1.0) -> tuple[int, int, int, float]:
     """Best (angle index, row shift, col shift, score) over shifts in [-window, window].
 
     ``cells`` is ``(angles, points, 2)`` base cells; ``coarse`` is ``max_pool(fine, block)``,
     an upper bound of the fine score of every shift in a ``block x block`` square. Exact.
+    Shifts within ``ex_radius`` cells of ``(ex_r, ex_c)`` (any angle) are left out (the
+    second peak of an ambiguous match); a negative radius leaves nothing out.
     """
+    ex2 = ex_radius * ex_radius if ex_radius >= 0.0 else -1.0
     n_ang = cells.shape[0]
     n = max(cells.shape[1], 1)
     nb = (2 * window + 1 + block - 1) // block
@@ -129,6 +132,8 @@ def bnb_search(fine: NDArray[np.float32], coarse: NDArray[np.float32], block: in
                 dc = -window + j * block + jj
                 if dc > window:
                     break
+                if (dr - ex_r) ** 2 + (dc - ex_c) ** 2 <= ex2:
+                    continue
                 s = _sum_cells(fine, cells, a, dr, dc) / n
                 if s > best:
                     best = s

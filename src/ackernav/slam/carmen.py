@@ -2,10 +2,13 @@
 
 Malformed or truncated lines, scans whose beam count differs from the first scan's, and
 non-finite poses are skipped and counted; NaN ranges are kept as NaN (invalid, REP 117) and
-counted; readings at or beyond ``max_range_m`` become +inf (no return)."""
+counted; readings at or beyond ``max_range_m`` become +inf (no return). Logs whose stamps are
+missing, zero or constant (some corrected logs) are read as *time-free*: offline mapping needs
+only the order of the scans, so their stamps become 0 and ``has_stamps`` is False."""
 
 from __future__ import annotations
 
+import dataclasses
 import gzip
 import math
 from collections.abc import Iterable
@@ -39,15 +42,18 @@ class CarmenLog:
     skipped: dict[str, int] = field(default_factory=dict)
     first_problems: tuple[str, ...] = ()
     nan_ranges: int = 0
+    has_stamps: bool = True
 
     @property
     def stamps_s(self) -> FloatArray:
-        """Scan times in seconds."""
+        """Scan times in seconds (all 0 in a time-free log)."""
         return np.array([s.stamp_ns * 1e-9 for s in self.scans])
 
     @property
-    def duration_s(self) -> float:
-        """Time from the first to the last scan."""
+    def duration_s(self) -> float | None:
+        """Time from the first to the last scan; None in a time-free log."""
+        if not self.has_stamps:
+            return None
         st = self.stamps_s
         return float(st[-1] - st[0]) if st.size > 1 else 0.0
 
@@ -56,7 +62,7 @@ class CarmenLog:
         n = max(0, min(count, len(self.scans)))
         return CarmenLog(self.scans[:n], self.laser_poses[:n], self.robot_poses[:n],
                          self.odometry, dict(self.skipped), self.first_problems,
-                         self.nan_ranges)
+                         self.nan_ranges, self.has_stamps)
 
 
 class _Problem(ValueError):
@@ -73,6 +79,8 @@ def _nums(parts: list[str], start: int, count: int) -> list[float]:
 
 
 def _stamp(parts: list[str], ipc_index: int) -> float:
+    """The IPC stamp, else the logger stamp (last field); NaN when neither is a positive
+    number (the caller decides whether the log is time-free)."""
     vals = []
     for k in (ipc_index, len(parts) - 1):
         try:
@@ -80,9 +88,15 @@ def _stamp(parts: list[str], ipc_index: int) -> float:
         except (ValueError, IndexError):
             continue
     good = [v for v in vals if math.isfinite(v) and v > 0.0]
-    if not good:
-        raise _Problem("no timestamp")
-    return good[0]
+    return good[0] if good else math.nan
+
+
+def _usable_stamps(stamps: list[float]) -> bool:
+    """Stamps a real-time factor can be taken from: all present, not decreasing, spanning
+    more than zero time."""
+    st = np.asarray(stamps, dtype=float)
+    return bool(st.size > 1 and np.all(np.isfinite(st)) and np.all(np.diff(st) >= 0.0)
+                and st[-1] > st[0])
 
 
 def _flaser(parts: list[str]) -> tuple[list[float], float, float, list[float], list[float],
@@ -124,6 +138,7 @@ def parse_carmen(lines: Iterable[str], source: str = "<carmen>",
                  max_range_m: float = 80.0) -> CarmenLog:
     """Parse CARMEN lines; raises :class:`CarmenError` only when no scan is usable."""
     scans: list[LaserScan] = []
+    stamps: list[float] = []
     lposes: list[list[float]] = []
     rposes: list[list[float]] = []
     odom: list[list[float]] = []
@@ -149,11 +164,7 @@ def parse_carmen(lines: Iterable[str], source: str = "<carmen>",
                 vals = _nums(parts, 1, 3)
                 if not all(math.isfinite(v) for v in vals):
                     raise _Problem("non-finite pose")
-                try:
-                    stamp = _stamp(parts, 7)
-                except _Problem:
-                    stamp = math.nan
-                odom.append([stamp, *vals])
+                odom.append([_stamp(parts, 7), *vals])
                 continue
             if tag == "FLASER":
                 rec = _flaser(parts)
@@ -178,7 +189,9 @@ def parse_carmen(lines: Iterable[str], source: str = "<carmen>",
         r[np.isfinite(r) & (r >= max_range_m)] = np.inf
         r[np.isfinite(r) & (r <= 0.0)] = np.nan
         n = r.size
-        scans.append(LaserScan(stamp_ns=round(stamp * 1e9), angle_min=amin,
+        stamps.append(stamp)
+        scans.append(LaserScan(stamp_ns=round(stamp * 1e9) if math.isfinite(stamp) else 0,
+                               angle_min=amin,
                                angle_max=amin + (n - 1) * inc, angle_increment=inc,
                                time_increment=0.0, scan_time=0.0, range_min=0.01,
                                range_max=float(max_range_m), ranges=r))
@@ -187,11 +200,17 @@ def parse_carmen(lines: Iterable[str], source: str = "<carmen>",
     if not seen_any:
         raise CarmenError(f"{source}: empty log (no records)")
     if not scans:
-        raise CarmenError(f"{source}: no usable FLASER/ROBOTLASER1 scan"
-                          + (f" (first problem: {problems[0]})" if problems else ""))
+        if not problems:
+            raise CarmenError(f"{source}: no laser lines (FLASER or ROBOTLASER1); SLAM needs "
+                              "the scans, not only ODOM")
+        raise CarmenError(f"{source}: no usable FLASER/ROBOTLASER1 scan (first problem: "
+                          f"{problems[0]})")
+    timed = _usable_stamps(stamps) or len(scans) == 1 and math.isfinite(stamps[0])
+    if not timed:
+        scans = [dataclasses.replace(s, stamp_ns=0) for s in scans]
     return CarmenLog(tuple(scans), np.asarray(lposes, float), np.asarray(rposes, float),
                      np.asarray(odom, float).reshape(-1, 4), skipped, tuple(problems),
-                     nan_count)
+                     nan_count, timed)
 
 
 def read_carmen(path: str | Path, max_range_m: float = 80.0) -> CarmenLog:

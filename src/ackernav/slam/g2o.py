@@ -48,6 +48,8 @@ def parse_g2o(text: str, source: str = "<g2o>") -> G2oFile:
     ids: dict[int, int] = {}
     poses: list[list[float]] = []
     edges: list[tuple[int, int, list[float], list[float]]] = []
+    edge_lines: list[int] = []
+    vertex_lines: list[int] = []
     fixed: list[int] = []
     skipped: dict[str, int] = {}
     for number, line in enumerate(text.splitlines(), start=1):
@@ -63,9 +65,11 @@ def parse_g2o(text: str, source: str = "<g2o>") -> G2oFile:
                 raise G2oError(f"{where}: vertex {vid} defined twice")
             ids[vid] = len(poses)
             poses.append(vals[1:4])
+            vertex_lines.append(number)
         elif tag == "EDGE_SE2":
             vals = _floats(rest, 11, where)
             edges.append((int(vals[0]), int(vals[1]), vals[2:5], vals[5:11]))
+            edge_lines.append(number)
         elif tag == "FIX":
             fixed.extend(int(_floats(rest, 1, where)[0]) for _ in range(1))
         else:
@@ -79,14 +83,53 @@ def parse_g2o(text: str, source: str = "<g2o>") -> G2oFile:
     info = np.zeros((m, 3, 3))
     for k, (a, b, meas, up) in enumerate(edges):
         if a not in ids or b not in ids:
-            raise G2oError(f"{source}: edge {a} -> {b} refers to an undefined vertex")
+            raise G2oError(f"{source}:{edge_lines[k]}: edge {a} -> {b} refers to an undefined "
+                           "vertex")
         ei[k], ej[k] = ids[a], ids[b]
         z[k] = meas
         i11, i12, i13, i22, i23, i33 = up
         info[k] = [[i11, i12, i13], [i12, i22, i23], [i13, i23, i33]]
+    _check_information(info, edge_lines, ei, ej, tuple(ids), source)
     fixed_idx = tuple(ids[f] for f in fixed if f in ids) or (0,)
+    _check_connected(len(poses), ei, ej, fixed_idx, tuple(ids), vertex_lines, source)
     graph = PoseGraph(np.asarray(poses, float), ei, ej, z, info, np.zeros(m, bool), fixed_idx)
     return G2oFile(graph, tuple(ids), skipped)
+
+
+def _check_information(info: np.ndarray, lines: list[int], ei: np.ndarray, ej: np.ndarray,
+                       ids: tuple[int, ...], source: str) -> None:
+    """Every information matrix must be symmetric positive definite (else the least-squares
+    problem has no unique answer): the first that is not is named by its line."""
+    if not len(lines):
+        return
+    eig = np.linalg.eigvalsh(info)
+    scale = np.maximum(np.abs(eig).max(axis=1), 1e-300)
+    bad = np.flatnonzero(eig.min(axis=1) <= 1e-12 * scale)
+    if bad.size:
+        k = int(bad[0])
+        what = ("all zero" if not np.any(info[k]) else
+                f"not positive definite (eigenvalues {', '.join(f'{v:.3g}' for v in eig[k])})")
+        raise G2oError(f"{source}:{lines[k]}: EDGE_SE2 {ids[ei[k]]} -> {ids[ej[k]]}: "
+                       f"information matrix is {what}; it must be positive definite"
+                       + (f" ({bad.size} such edges)" if bad.size > 1 else ""))
+
+
+def _check_connected(n: int, ei: np.ndarray, ej: np.ndarray, fixed: tuple[int, ...],
+                     ids: tuple[int, ...], lines: list[int], source: str) -> None:
+    """Every vertex must be joined to the fixed one by edges, or its pose is undetermined:
+    the first vertex that is not is named by its line."""
+    import scipy.sparse as sp
+    from scipy.sparse.csgraph import connected_components
+
+    adj = sp.coo_matrix((np.ones(ei.size), (ei, ej)), shape=(n, n))
+    count, label = connected_components(adj, directed=False)
+    if count <= 1:
+        return
+    loose = np.flatnonzero(label != label[fixed[0]])
+    v = int(loose[0])
+    raise G2oError(f"{source}:{lines[v]}: VERTEX_SE2 {ids[v]} is not connected by edges to "
+                   f"vertex {ids[fixed[0]]} (the graph has {count} disconnected parts, "
+                   f"{loose.size} vertices apart); its pose is undetermined")
 
 
 def read_g2o(path: str | Path) -> G2oFile:

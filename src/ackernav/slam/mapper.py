@@ -17,7 +17,13 @@ from ackernav.geometry.se2 import compose, relative, transform_points
 from ackernav.maps.grid import GridGeometry, OccupancyGrid
 from ackernav.robot.interface import LaserScan
 from ackernav.slam import _kernels as kern
-from ackernav.slam.pose_graph import PoseGraph, PoseGraphOptions, optimize
+from ackernav.slam.pose_graph import (
+    PoseGraph,
+    PoseGraphOptions,
+    edge_errors,
+    kernel_weight,
+    optimize,
+)
 from ackernav.slam.scan_matcher import (
     LikelihoodGrid,
     ScanMatcher,
@@ -48,8 +54,25 @@ class MapperOptions:
     loop_match_minimum_response_fine: float = opt(0.55, ge=0.0, le=1.0)
     loop_search_window_m: float = opt(1.5, gt=0.0, le=20.0)
     loop_search_window_rad: float = opt(0.35, gt=0.0, le=math.pi)
+    loop_search_window_per_m: float = opt(0.0, ge=0.0, le=1.0,
+                                          doc="xy window (and search distance) growth per "
+                                          "metre travelled since the last closure")
+    loop_search_window_max_m: float = opt(8.0, gt=0.0, le=50.0, doc="xy window cap")
     loop_submap_keyframes: int = opt(6, ge=1, le=100, doc="keyframes each side")
+    loop_submap_max_keyframes: int = opt(40, ge=1, le=1000,
+                                         doc="nearest old keyframes added for a wide window")
     loop_check_every: int = opt(2, ge=1, le=1000, doc="try closures every N keyframes")
+    loop_ambiguity_radius_m: float = opt(1.0, ge=0.0, le=20.0,
+                                         doc="a second peak this far from the best is another "
+                                         "place (0: no ambiguity test)")
+    loop_ambiguity_ratio: float = opt(0.9, gt=0.0, le=1.0,
+                                      doc="reject a closure whose second peak reaches this "
+                                      "share of its response (a repetitive corridor)")
+    loop_reject_window_edge: bool = opt(True, doc="reject a closure whose best shift lies on "
+                                        "the border of the search window")
+    loop_min_kernel_weight: float = opt(0.0, ge=0.0, le=1.0,
+                                        doc="after optimising, drop a new closure the robust "
+                                        "kernel weighs below this (the graph disagrees)")
     odometry_sigma_m: float = opt(0.1, gt=0.0, doc="fallback edge std when a match fails")
     odometry_sigma_rad: float = opt(0.05, gt=0.0)
     fuse_odometry: bool = opt(True, doc="weigh each match against the odometry prediction")
@@ -105,6 +128,9 @@ class _State:
     scan_kf: list[int] = field(default_factory=list)
     scan_rel: list[FloatArray] = field(default_factory=list)
     loops: list[tuple[int, int]] = field(default_factory=list)
+    loop_log: list[dict[str, float]] = field(default_factory=list)
+    loop_rejected: dict[str, int] = field(default_factory=lambda: {
+        "ambiguous": 0, "window_edge": 0, "inconsistent": 0})
     last_odom: FloatArray | None = None
     last_pose: FloatArray | None = None
     last_cov: FloatArray | None = None
@@ -149,10 +175,12 @@ class Mapper:
 
     @property
     def stats(self) -> dict[str, int]:
-        """Counts: scans, keyframes, loop closures, failed matches."""
+        """Counts: scans, keyframes, loop closures, failed matches, closures rejected (by
+        reason: ambiguous, window_edge, inconsistent)."""
         s = self._s
         return {"scans": len(s.scan_kf), "keyframes": len(s.keyframes),
-                "loop_closures": len(s.loops), "failed_matches": s.failed_matches}
+                "loop_closures": len(s.loops), "failed_matches": s.failed_matches,
+                **{f"loops_rejected_{k}": v for k, v in s.loop_rejected.items()}}
 
     def poses(self) -> FloatArray:
         """Pose estimate ``(N, 3)`` of every scan added (base frame)."""
@@ -239,11 +267,12 @@ class Mapper:
         s.last_cov = cov + np.diag(np.maximum(floor - np.diag(cov), 0.0))
         return pose, cov
 
-    def _grid_of(self, indices: range | list[int]) -> LikelihoodGrid:
+    def _grid_of(self, indices: range | list[int], extra_margin_m: float = 0.0
+                 ) -> LikelihoodGrid:
         s = self._s
         chunks = [transform_points(s.graph.poses[k], s.keyframes[k].points) for k in indices]
         world = np.concatenate(chunks) if chunks else np.zeros((0, 2))
-        return self.matcher.build_grid(world)
+        return self.matcher.build_grid(world, extra_margin_m)
 
     def _add_keyframe(self, scan: LaserScan, pts: FloatArray, pose: FloatArray,
                       cov: FloatArray | None, predicted: FloatArray | None) -> None:
@@ -265,7 +294,7 @@ class Mapper:
             s.graph.add_edge(k - 1, k, meas, 0.5 * (info + info.T))
         s.local = None
         if o.do_loop_closing and k > 0 and k % o.loop_check_every == 0 and self._close_loop(k):
-            self._optimize()
+            self._optimize_new_closure()
 
     # ----------------------------------------------------------------- loops
     def _close_loop(self, k: int) -> bool:
@@ -273,28 +302,70 @@ class Mapper:
         poses = s.graph.poses
         travel = np.array([kf.travel_m for kf in s.keyframes])
         d = np.hypot(poses[:k, 0] - poses[k, 0], poses[:k, 1] - poses[k, 1])
-        ok = (d <= o.loop_search_maximum_distance) & (travel[k] - travel[:k]
-                                                       >= o.loop_minimum_travel_m)
+        # drift grows with the travel since the last correction: widen the window with it so
+        # that the true place is inside it (and a repetitive one is seen as ambiguous)
+        since = travel[k] - (travel[s.loops[-1][1]] if s.loops else 0.0)
+        window_m = min(o.loop_search_window_m + o.loop_search_window_per_m * since,
+                       max(o.loop_search_window_max_m, o.loop_search_window_m))
+        reach = o.loop_search_maximum_distance + window_m - o.loop_search_window_m
+        ok = (d <= reach) & (travel[k] - travel[:k] >= o.loop_minimum_travel_m)
         if not np.any(ok):
             return False
         cand = int(np.flatnonzero(ok)[np.argmin(d[ok])])
         lo = max(0, cand - o.loop_submap_keyframes)
         hi = min(k, cand + o.loop_submap_keyframes + 1)
         hi = min(hi, int(np.searchsorted(travel, travel[k] - o.loop_minimum_travel_m)) + 1)
-        grid = self._grid_of(list(range(lo, max(hi, cand + 1))))
-        res = self.matcher.match(grid, s.keyframes[k].points, poses[k],
-                                 window_m=o.loop_search_window_m,
+        members = set(range(lo, max(hi, cand + 1)))
+        if window_m > o.loop_search_window_m:
+            # a wide window needs the old map all across it: the nearest old keyframes
+            near = np.flatnonzero(ok)[np.argsort(d[ok], kind="stable")]
+            members.update(int(i) for i in near[:o.loop_submap_max_keyframes])
+        grid = self._grid_of(sorted(members), extra_margin_m=window_m)
+        res = self.matcher.match(grid, s.keyframes[k].points, poses[k], window_m=window_m,
                                  window_rad=o.loop_search_window_rad,
-                                 min_response=o.loop_match_minimum_response_fine)
+                                 min_response=o.loop_match_minimum_response_fine,
+                                 ambiguity_radius_m=o.loop_ambiguity_radius_m,
+                                 ambiguity_ratio=o.loop_ambiguity_ratio)
         if res is None:
             return False
         meas = relative(poses[cand], res.pose)
+        corr = relative(relative(poses[cand], poses[k]), meas)
+        s.loop_log.append({"cand": cand, "k": k, "resp": res.response,
+                           "second": res.second_response,
+                           "corr_m": math.hypot(corr[0], corr[1]), "corr_rad": abs(corr[2]),
+                           "travel": travel[k] - travel[cand]})
+        if res.second_response >= o.loop_ambiguity_ratio * res.response > 0.0:
+            s.loop_rejected["ambiguous"] += 1
+            return False
+        if o.loop_reject_window_edge and res.at_window_edge:
+            s.loop_rejected["window_edge"] += 1
+            return False
         c, si = math.cos(poses[cand][2]), math.sin(poses[cand][2])
         rot = np.array([[c, si, 0.0], [-si, c, 0.0], [0.0, 0.0, 1.0]])
         info = np.linalg.inv(rot @ res.covariance @ rot.T)
         s.graph.add_edge(cand, k, meas, 0.5 * (info + info.T), robust=True)
         s.loops.append((cand, k))
         return True
+
+    def _optimize_new_closure(self) -> None:
+        """Optimise with the closure just added; if the robust kernel then weighs it below
+        ``loop_min_kernel_weight`` the rest of the graph contradicts it: remove it and keep
+        the poses from before (a switched-off constraint is no constraint)."""
+        s, o = self._s, self.options
+        before = s.graph.poses.copy()
+        result = optimize(s.graph, o.graph)
+        e = edge_errors(result.poses, s.graph)[-1]
+        c2 = float(e @ s.graph.information[-1] @ e)
+        weight = float(kernel_weight(np.array([c2]), o.graph.robust_kernel,
+                                     o.graph.robust_kernel_width)[0])
+        if weight < o.loop_min_kernel_weight:
+            s.graph.remove_last_edge()
+            s.graph.poses = before
+            s.loops.pop()
+            s.loop_rejected["inconsistent"] += 1
+        else:
+            s.graph.poses = result.poses
+        s.local = None
 
     def _optimize(self) -> None:
         s = self._s

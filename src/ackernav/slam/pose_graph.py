@@ -24,6 +24,7 @@ __all__ = [
     "chi2",
     "chordal_initialization",
     "edge_errors",
+    "kernel_weight",
     "optimize",
     "sesync_objective",
 ]
@@ -86,6 +87,14 @@ class PoseGraph:
                                        np.asarray(measurement, float).reshape(1, 3)])
         self.information = np.concatenate([self.information, info])
         self.robust = np.append(self.robust, robust)
+
+    def remove_last_edge(self) -> None:
+        """Drop the most recent edge (a rejected loop closure)."""
+        if self.num_edges == 0:
+            raise PoseGraphError("no edge to remove")
+        self.edge_i, self.edge_j = self.edge_i[:-1], self.edge_j[:-1]
+        self.measurements, self.information = self.measurements[:-1], self.information[:-1]
+        self.robust = self.robust[:-1]
 
     def validate(self) -> None:
         """Raise :class:`PoseGraphError` on out-of-range indices or non-finite values."""
@@ -192,6 +201,12 @@ def _kernel_weights(c2: FloatArray, kind: str, width: float) -> tuple[FloatArray
         w = np.ones_like(c2)
         rho = c2
     return w, rho
+
+
+def kernel_weight(c2: ArrayLike, kind: str, width: float) -> FloatArray:
+    """The robust kernel's weight in [0, 1] of edges with squared errors ``c2`` (DCS: the
+    switch variable squared of a switchable constraint in closed form)."""
+    return _kernel_weights(np.asarray(c2, dtype=float), kind, width)[0]
 
 
 def _cost(poses: FloatArray, graph: PoseGraph, o: PoseGraphOptions) -> tuple[float, float]:

@@ -45,12 +45,16 @@ class ScanMatcherOptions:
 @dataclass(frozen=True)
 class MatchResult:
     """Matched pose ``(x, y, yaw)``, correlative response in [0, 1] (mean likelihood of the
-    scan points), refined response, and a 3x3 covariance of the pose."""
+    scan points), refined response, a 3x3 covariance of the pose, and the best response of a
+    pose farther than the ambiguity radius from it (0 when not searched or below the ratio),
+    and whether the best shift lies on the border of the search window."""
 
     pose: FloatArray
     response: float
     refined_response: float
     covariance: FloatArray
+    second_response: float = 0.0
+    at_window_edge: bool = False
 
 
 @dataclass(frozen=True)
@@ -132,9 +136,12 @@ class ScanMatcher:
 
     def match(self, grid: LikelihoodGrid, points: ArrayLike, guess: ArrayLike,
               window_m: float | None = None, window_rad: float | None = None,
-              min_response: float = 0.0) -> MatchResult | None:
+              min_response: float = 0.0, ambiguity_radius_m: float = 0.0,
+              ambiguity_ratio: float = 1.0) -> MatchResult | None:
         """Best pose of ``points`` (laser/base frame) near ``guess``; None if no pose in the
-        window reaches ``min_response``."""
+        window reaches ``min_response``. With ``ambiguity_radius_m > 0`` the window is searched
+        again outside that radius of the best shift: ``second_response`` is the best there if
+        it reaches ``ambiguity_ratio`` x the best response (a repetitive place), else 0."""
         o = self.options
         pts = downsample_points(np.asarray(points, dtype=float).reshape(-1, 2),
                                 o.point_spacing_m)
@@ -155,11 +162,20 @@ class ScanMatcher:
                                        float(min_response) - 1e-12)
         if a < 0:
             return None
+        second = 0.0
+        if ambiguity_radius_m > 0.0:
+            a2, _, _, best2 = kern.bnb_search(grid.fine, grid.coarse, grid.block, cells, window,
+                                              ambiguity_ratio * float(best) - 1e-12, dr, dc,
+                                              ambiguity_radius_m / res)
+            second = float(best2) if a2 >= 0 else 0.0
         coarse_pose = np.array([g[0] + dc * res, g[1] + dr * res, yaws[a]])
-        return self._refine(grid, pts, coarse_pose, float(best))
+        # a peak on the window's border may be the slope of one outside it
+        edge = window > 0 and max(abs(dr), abs(dc)) >= window - 1 or \
+            n_half > 0 and a in (0, yaws.size - 1)
+        return self._refine(grid, pts, coarse_pose, float(best), second, bool(edge))
 
     def _refine(self, grid: LikelihoodGrid, pts: FloatArray, pose: FloatArray,
-                response: float) -> MatchResult:
+                response: float, second: float = 0.0, edge: bool = False) -> MatchResult:
         o = self.options
         grid_args = (grid.fine, grid.origin_x_m, grid.origin_y_m, grid.resolution_m,
                      np.ascontiguousarray(pts))
@@ -170,7 +186,7 @@ class ScanMatcher:
             refined, H, mean_m = pose.copy(), H0, mean0
         refined[2] = (refined[2] + math.pi) % (2 * math.pi) - math.pi
         return MatchResult(refined, response, float(mean_m),
-                           self._covariance(H, mean_m, pts.shape[0]))
+                           self._covariance(H, mean_m, pts.shape[0]), second, edge)
 
     def _covariance(self, H: FloatArray, mean_m: float, n: int) -> FloatArray:
         """Residual-scaled inverse Gauss-Newton Hessian, floored per axis."""
