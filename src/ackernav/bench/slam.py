@@ -16,12 +16,14 @@ from ackernav.cli._common import non_negative_float, non_negative_int
 __all__ = ["HELP", "NAME", "add_arguments", "run"]
 
 NAME = "slam"
-HELP = ("SLAM: simulated mapping drives, the Intel / ACES / FR079 logs and the intel / MITb "
-        "pose graphs")
+HELP = ("SLAM: simulated mapping drives, the Intel / ACES / FR079 / MIT infinite corridor / "
+        "Freiburg campus logs (or any CARMEN log) and the intel / MITb pose graphs")
 _ROUTES = "campus_buildings:route1,justice_park:route4"
 
 _LOGS = {"intel": "intel/intel-corrected.log.gz", "aces": "aces/aces-corrected.log.gz",
-         "fr079": "fr079/freiburg-079-corrected.log.gz"}
+         "fr079": "fr079/freiburg-079-corrected.log.gz",
+         "corridor": "mit-infinite-corridor/infinite-corridor-corrected.log.gz",
+         "campus": "fr-campus/freiburg-campus-corrected.log.gz"}
 _G2O = {"intel": "intel/intel.g2o", "MITb": "mit-killian/MITb.g2o"}
 # SE-Sync (Rosen et al., IJRR 2019), Table 2: certified optima of its own objective
 # sum kappa ||R_j - R_i R_ij||_F^2 + tau ||t_j - t_i - R_i t_ij||^2 (kappa = I33,
@@ -36,7 +38,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--sim-distance", type=non_negative_float, default=0.0,
                         help="fast: drive only the first M metres of each route (0: all)")
     parser.add_argument("--sim-noise", default="default", choices=("default", "none", "harsh"))
-    parser.add_argument("--logs", default="intel,aces,fr079", help="comma list ('' for none)")
+    parser.add_argument("--logs", default=",".join(_LOGS),
+                        help=f"comma list of {', '.join(_LOGS)} ('' for none)")
+    parser.add_argument("--log", action="append", default=[], metavar="FILE",
+                        help="also any CARMEN log (its logged poses are the reference; "
+                        "repeatable)")
+    parser.add_argument("--perturb-odometry", default="0.05,2", metavar="FRACTION,DEG_PER_M",
+                        help="odometry noise: translation std per metre, yaw deg per metre")
     parser.add_argument("--g2o", default="intel,MITb", help="comma list ('' for none)")
     parser.add_argument("--scans", type=non_negative_int, default=0,
                         help="first N scans of each log")
@@ -63,31 +71,52 @@ def _data_file(folder: str, relative: str) -> Path:
 def _log(name: str, path: Path, args: argparse.Namespace) -> dict[str, Any]:
     import numpy as np
 
+    from ackernav.cli.slam import _perturbation
     from ackernav.slam.carmen import read_carmen
-    from ackernav.slam.evaluation import perturb_odometry, relative_pose_error
+    from ackernav.slam.evaluation import (
+        absolute_trajectory_error,
+        perturb_odometry,
+        relative_pose_error,
+    )
     from ackernav.slam.offline import map_log
 
+    frac, deg = _perturbation(args.perturb_odometry) or (0.0, 0.0)
     log = read_carmen(path)
     if args.scans > 0:
         log = log.head(args.scans)
-    odom = perturb_odometry(log.laser_poses, np.random.default_rng(args.seed), 0.05,
-                            math.radians(2.0))
+    odom = perturb_odometry(log.laser_poses, np.random.default_rng(args.seed), frac,
+                            math.radians(deg))
+    rss0 = _peak_rss_mb()
     t0 = time.perf_counter()
     mapper = map_log(log, odom)
     elapsed = time.perf_counter() - t0
     est = mapper.poses()
     rpe_m, rpe_rad, pairs = relative_pose_error(log.laser_poses, est, 1.0)
     odo_m, odo_rad, _ = relative_pose_error(log.laser_poses, odom, 1.0)
+    duration = log.duration_s
     if args.pictures:
         from ackernav.viz.slam import draw_slam
         Path(args.pictures).mkdir(parents=True, exist_ok=True)
         draw_slam(Path(args.pictures) / f"slam_{name}.png", mapper.build_grid(), est,
                   mapper.keyframe_poses, mapper.loop_closures, log.laser_poses, name)
-    return {"rpe_m": rpe_m, "rpe_deg": math.degrees(rpe_rad), "realtime_factor":
-            log.duration_s / max(elapsed, 1e-9), "time_s": elapsed,
-            "duration_s": log.duration_s, "scans": len(log.scans), "pairs": pairs,
+    return {"file": str(path), "ate_m": absolute_trajectory_error(log.laser_poses, est),
+            "rpe_m": rpe_m, "rpe_deg": math.degrees(rpe_rad),
+            "realtime_factor": None if duration is None else duration / max(elapsed, 1e-9),
+            "time_s": elapsed, "duration_s": duration, "has_stamps": log.has_stamps,
+            "peak_rss_mb": _peak_rss_mb(), "peak_rss_mb_before": rss0,
+            "scans": len(log.scans), "pairs": pairs,
+            "odometry_ate_m": absolute_trajectory_error(log.laser_poses, odom),
             "odometry_rpe_m": odo_m, "odometry_rpe_deg": math.degrees(odo_rad),
             **mapper.stats}
+
+
+def _peak_rss_mb() -> float:
+    """Peak resident memory of this process so far (MiB; Linux reports KiB)."""
+    import resource
+    import sys
+
+    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    return peak / (1024.0 * 1024.0) if sys.platform == "darwin" else peak / 1024.0
 
 
 def _drive(spec: str, args: argparse.Namespace) -> dict[str, Any]:
@@ -172,15 +201,24 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
         if n not in _G2O:
             raise SystemExit(f"unknown graph {n!r}; choose from {', '.join(_G2O)}")
     log_files = {n: _data_file(args.data, _LOGS[n]) for n in logs}
+    for extra in args.log:
+        if not Path(extra).is_file():
+            from ackernav.errors import ConfigError
+            raise ConfigError(f"--log {extra}: file not found")
+        log_files[Path(extra).name] = Path(extra)
     graph_files = {n: _data_file(args.data, _G2O[n]) for n in graphs}
     return {
         "inputs": {"routes": routes, "sim_distance_m": args.sim_distance or "all",
                    "sim_noise": args.sim_noise, "sim_summary": "ate_m: worst route (aligned "
                    "by the start pose), map_agreement: worst route (cells both maps know), "
                    "realtime_factor: total sim time / total wall time of sim+follower+SLAM",
-                   "logs": logs, "g2o": graphs, "scans": args.scans or "all",
-                   "seed": args.seed, "noise": "5 % of distance on x, y; 2 deg per metre on "
-                   "yaw (white, per scan increment)", "rpe_pairs_m": 1.0},
+                   "logs": list(log_files), "g2o": graphs, "scans": args.scans or "all",
+                   "seed": args.seed, "perturb_odometry": args.perturb_odometry,
+                   "noise": "FRACTION of distance on x, y; DEG_PER_M on yaw (white, per "
+                   "scan increment)", "rpe_pairs_m": 1.0,
+                   "ate": "RMS after a rigid 2D alignment to the logged poses",
+                   "realtime_factor": "log duration / wall time; null for a time-free log",
+                   "peak_rss_mb": "peak resident memory of the process after the log"},
         "sim": _sim(routes, args),
         "logs": {n: _log(n, path, args) for n, path in log_files.items()},
         "g2o": {n: _graph(n, path) for n, path in graph_files.items()},

@@ -1,5 +1,5 @@
-"""``ackernav slam carmen FILE -o map.yaml``, ``ackernav slam bag FILE -o map.yaml`` and
-``ackernav slam g2o FILE``."""
+"""``ackernav slam carmen FILE -o map.yaml``, ``ackernav slam bag FILE -o map.yaml``,
+``ackernav slam score RESULT.tum REFERENCE`` and ``ackernav slam g2o FILE``."""
 
 from __future__ import annotations
 
@@ -12,13 +12,14 @@ from ackernav.cli._common import (
     emit,
     non_negative_float,
     non_negative_int,
+    positive_float,
 )
 
 __all__ = ["register"]
 
 
 def register(commands: Commands) -> None:
-    """Add ``slam carmen``, ``slam bag`` and ``slam g2o``."""
+    """Add ``slam carmen``, ``slam bag``, ``slam score`` and ``slam g2o``."""
     p = commands.command("carmen", "build a Nav2 map from a CARMEN log (FLASER, ROBOTLASER1, "
                          "ODOM)", group="slam")
     p.add_argument("file", help="CARMEN log (.log, .clf, optionally .gz)")
@@ -27,6 +28,12 @@ def register(commands: Commands) -> None:
                    help="use only the first N scans (0: all)")
     p.add_argument("--picture", default="", help="also draw map, trajectory and loops to PNG")
     p.add_argument("--g2o", default="", help="also write the keyframe pose graph as g2o")
+    p.add_argument("--poses", default="", help="also write every scan's pose as TUM "
+                   "(stamp x y z qx qy qz qw; the scan index as stamp in a time-free log)")
+    p.add_argument("--perturb-odometry", default="", metavar="FRACTION,DEG_PER_M",
+                   help="add seeded white noise to the logged odometry: translation std as a "
+                   "fraction of each increment, yaw std in degrees per metre (e.g. 0.05,2)")
+    p.add_argument("--seed", type=int, default=0, help="seed of --perturb-odometry")
     p.add_argument("--json", action="store_true", help="print one JSON line")
     p.set_defaults(func=_carmen)
     b = commands.command("bag", "build a Nav2 map from a bag's laser scans and odometry "
@@ -38,8 +45,20 @@ def register(commands: Commands) -> None:
                    help="use S seconds (0: all)")
     b.add_argument("-o", "--output", required=True, help="map YAML to write (image beside it)")
     b.add_argument("--picture", default="", help="also draw map, trajectory and loops to PNG")
+    b.add_argument("--poses", default="", help="also write every used scan's pose as TUM")
     b.add_argument("--json", action="store_true", help="print one JSON line")
     b.set_defaults(func=_bag)
+    sc = commands.command("score", "score a TUM trajectory against a reference (TUM, or a "
+                          "CARMEN log's poses): RPE over 1 m pairs, ATE after a rigid 2D "
+                          "alignment", group="slam")
+    sc.add_argument("result", help="TUM trajectory to score (e.g. from slam carmen --poses)")
+    sc.add_argument("reference", help="reference: TUM file, or a CARMEN log (.log, .clf, .gz)")
+    sc.add_argument("--pair-distance", type=positive_float, default=1.0,
+                    help="RPE pairs this many metres of reference travel apart")
+    sc.add_argument("--max-dt", type=positive_float, default=0.02,
+                    help="seconds two stamps may differ and still be the same instant")
+    sc.add_argument("--json", action="store_true", help="print one JSON line")
+    sc.set_defaults(func=_score)
     g = commands.command("g2o", "optimise a g2o 2D pose graph and print its objective",
                          group="slam")
     g.add_argument("file", help="g2o file (VERTEX_SE2, EDGE_SE2)")
@@ -52,6 +71,7 @@ def register(commands: Commands) -> None:
 
 
 def _carmen(args: argparse.Namespace) -> int:
+    import math
     import time
 
     from ackernav.maps.mapfile import save_map
@@ -60,30 +80,92 @@ def _carmen(args: argparse.Namespace) -> int:
     from ackernav.slam.g2o import write_g2o
     from ackernav.slam.offline import map_log
 
+    noise = _perturbation(args.perturb_odometry)
     log = read_carmen(args.file)
     if args.scans > 0:
         log = log.head(args.scans)
+    odometry = None
+    if noise is not None:
+        import numpy as np
+
+        from ackernav.slam.evaluation import perturb_odometry
+        odometry = perturb_odometry(log.robot_poses, np.random.default_rng(args.seed),
+                                    noise[0], math.radians(noise[1]))
     t0 = time.perf_counter()
     with Progress(len(log.scans), "slam") as bar:
-        mapper = map_log(log, on_scan=lambda _k: bar.update())
+        mapper = map_log(log, odometry, on_scan=lambda _k: bar.update())
     grid = mapper.build_grid()
     elapsed = time.perf_counter() - t0
     image = save_map(grid, args.output)
     if args.g2o:
         write_g2o(args.g2o, mapper.graph)
+    if args.poses:
+        from ackernav.slam.trajectory import write_tum
+        stamps = log.stamps_s if log.has_stamps else range(len(log.scans))
+        write_tum(args.poses, list(stamps), mapper.poses())
     if args.picture:
         from ackernav.viz.slam import draw_slam
         draw_slam(args.picture, grid, mapper.poses(), mapper.keyframe_poses,
                   mapper.loop_closures)
+    duration = log.duration_s
     summary = {"file": args.file, "map": args.output, "image": str(image),
-               "scans": len(log.scans), "duration_s": log.duration_s, "time_s": elapsed,
-               "realtime_factor": log.duration_s / max(elapsed, 1e-9),
+               "poses": args.poses or None, "scans": len(log.scans),
+               "has_stamps": log.has_stamps, "duration_s": duration, "time_s": elapsed,
+               "realtime_factor": None if duration is None else duration / max(elapsed, 1e-9),
+               "odometry_noise": None if noise is None else {
+                   "distance_fraction": noise[0], "deg_per_m": noise[1], "seed": args.seed},
                "skipped": log.skipped, "nan_ranges": log.nan_ranges, **mapper.stats}
     human = (f"{args.output}: {grid.geometry.width}x{grid.geometry.height} cells from "
              f"{len(log.scans)} scans, {mapper.stats['keyframes']} keyframes, "
              f"{mapper.stats['loop_closures']} loop closures in {elapsed:.1f} s"
              + (f"; skipped {log.skipped}" if log.skipped else ""))
     emit(summary, args.json, human)
+    return 0
+
+
+def _perturbation(text: str) -> tuple[float, float] | None:
+    """``--perturb-odometry FRACTION,DEG_PER_M`` -> the pair (None when not given)."""
+    from ackernav.errors import ConfigError
+
+    if not text:
+        return None
+    try:
+        frac, deg = (float(v) for v in text.split(","))
+    except ValueError:
+        raise ConfigError(f"--perturb-odometry {text!r}: expected FRACTION,DEG_PER_M, e.g. "
+                          "0.05,2") from None
+    if not (0.0 <= frac <= 1.0 and 0.0 <= deg <= 90.0):
+        raise ConfigError(f"--perturb-odometry {text!r}: FRACTION must be in [0, 1] and "
+                          "DEG_PER_M in [0, 90]")
+    return frac, deg
+
+
+def _reference(path: str) -> Any:
+    """A reference trajectory: a TUM file, or a CARMEN log's laser poses (time-free when its
+    stamps are no clock)."""
+    import numpy as np
+
+    from ackernav.slam.trajectory import Trajectory, read_tum
+
+    name = path.lower()
+    if name.endswith((".log", ".clf", ".gz", ".log.gz", ".clf.gz")):
+        from ackernav.slam.carmen import read_carmen
+        log = read_carmen(path)
+        stamps = log.stamps_s if log.has_stamps else np.zeros(len(log.scans))
+        return Trajectory(stamps, log.laser_poses, path)
+    return read_tum(path)
+
+
+def _score(args: argparse.Namespace) -> int:
+    from ackernav.slam.trajectory import read_tum, score
+
+    result = read_tum(args.result)
+    reference = _reference(args.reference)
+    figures = score(result, reference, args.pair_distance, args.max_dt)
+    summary = {"result": args.result, "reference": args.reference, **figures}
+    emit(summary, args.json, f"{args.result} vs {args.reference}: ATE {figures['ate_m']:.3f} m, "
+         f"RPE {figures['rpe_m']:.3f} m / {figures['rpe_deg']:.2f} deg over "
+         f"{figures['rpe_pairs']} pairs of {args.pair_distance:g} m ({figures['association']})")
     return 0
 
 
@@ -154,6 +236,9 @@ def _bag(args: argparse.Namespace) -> int:
                   mapper.loop_closures, title=f"{args.file} ({args.scan}, {odom_source})")
     used_scans = [s for s, u in zip(scans, used, strict=True) if u]
     duration = (used_scans[-1].stamp_ns - used_scans[0].stamp_ns) / 1e9
+    if args.poses:
+        from ackernav.slam.trajectory import write_tum
+        write_tum(args.poses, [sc.stamp_ns / 1e9 for sc in used_scans], mapper.poses())
     summary = {"file": args.file, "map": args.output, "image": str(image),
                "scan_topic": args.scan, "odometry": odom_source, "laser_offset": offset,
                "scans": int(used.sum()), "skipped_scans": int((~used).sum()),

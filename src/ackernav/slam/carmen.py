@@ -92,11 +92,10 @@ def _stamp(parts: list[str], ipc_index: int) -> float:
 
 
 def _usable_stamps(stamps: list[float]) -> bool:
-    """Stamps a real-time factor can be taken from: all present, not decreasing, spanning
-    more than zero time."""
+    """Stamps a real-time factor can be taken from: all present, later at the end than at
+    the start (a few small steps back, as in some logs, are kept)."""
     st = np.asarray(stamps, dtype=float)
-    return bool(st.size > 1 and np.all(np.isfinite(st)) and np.all(np.diff(st) >= 0.0)
-                and st[-1] > st[0])
+    return bool(st.size > 1 and np.all(np.isfinite(st)) and st[-1] > st[0])
 
 
 def _flaser(parts: list[str]) -> tuple[list[float], float, float, list[float], list[float],
@@ -205,7 +204,7 @@ def parse_carmen(lines: Iterable[str], source: str = "<carmen>",
                               "the scans, not only ODOM")
         raise CarmenError(f"{source}: no usable FLASER/ROBOTLASER1 scan (first problem: "
                           f"{problems[0]})")
-    timed = _usable_stamps(stamps) or len(scans) == 1 and math.isfinite(stamps[0])
+    timed = _usable_stamps(stamps) or (len(scans) == 1 and math.isfinite(stamps[0]))
     if not timed:
         scans = [dataclasses.replace(s, stamp_ns=0) for s in scans]
     return CarmenLog(tuple(scans), np.asarray(lposes, float), np.asarray(rposes, float),

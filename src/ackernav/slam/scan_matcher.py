@@ -170,8 +170,8 @@ class ScanMatcher:
             second = float(best2) if a2 >= 0 else 0.0
         coarse_pose = np.array([g[0] + dc * res, g[1] + dr * res, yaws[a]])
         # a peak on the window's border may be the slope of one outside it
-        edge = window > 0 and max(abs(dr), abs(dc)) >= window - 1 or \
-            n_half > 0 and a in (0, yaws.size - 1)
+        edge = (window > 0 and max(abs(dr), abs(dc)) >= window - 1) or \
+            (n_half > 0 and a in (0, yaws.size - 1))
         return self._refine(grid, pts, coarse_pose, float(best), second, bool(edge))
 
     def _refine(self, grid: LikelihoodGrid, pts: FloatArray, pose: FloatArray,
