@@ -27,8 +27,9 @@ def register(commands: Commands) -> None:
     p.add_argument("--route", default="", help="route name (default: the scene's first)")
     p.add_argument("--global", dest="global_", action="store_true",
                    help="global localisation (particles over the free space)")
-    p.add_argument("--model", default="ackermann", choices=sorted(_MODELS),
-                   help="motion model (default ackermann)")
+    p.add_argument("--model", "--motion-model", dest="model", default="",
+                   choices=sorted(_MODELS),
+                   help="AMCL motion model (default ackermann; with --bag differential)")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--max-distance-m", type=float, default=1e9,
                    help="stop after this much travel (default: the whole route)")
@@ -40,8 +41,19 @@ def register(commands: Commands) -> None:
     p.add_argument("--bag", default="", help="ROS 1 / ROS 2 bag to localise in")
     p.add_argument("--map", default="", help="Nav2 map YAML (with --bag)")
     p.add_argument("--scan-topic", default="/base_scan", help="scan topic in the bag")
-    p.add_argument("--laser-pose", default="0,0,0",
-                   help="laser in base_link x,y,yaw for the bag (default 0,0,0)")
+    p.add_argument("--laser-pose", default="",
+                   help="laser in base_link x,y,yaw for the bag (default: the base -> laser "
+                   "transform on /tf_static or --tf; this option overrides it, with a warning "
+                   "if they disagree)")
+    p.add_argument("--odom", default="", help="bag: nav_msgs/Odometry topic (default: the "
+                   "--odom-frame -> --base-frame transform on --tf)")
+    p.add_argument("--tf", default="/tf", help="bag: tf topic")
+    p.add_argument("--odom-frame", default="odom", help="bag: tf parent frame of the odometry")
+    p.add_argument("--base-frame", default="base_link", help="bag: tf frame of the robot")
+    p.add_argument("--converged-std-m", type=float, default=0.5,
+                   help="bag: warn when the final position spread exceeds this (m)")
+    p.add_argument("--converged-std-deg", type=float, default=10.0,
+                   help="bag: warn when the final heading spread exceeds this (deg)")
     p.add_argument("--max-scans", type=int, default=0, help="bag: use the first N scans")
     p.add_argument("-o", "--output", required=True, help="run folder")
     p.add_argument("--json", action="store_true", help="print one JSON line")
@@ -56,7 +68,7 @@ def _options(args: argparse.Namespace, extra: dict[str, Any] | None = None) -> A
     data: dict[str, Any] = {**EXPERIMENT_AMCL, **(extra or {})}
     if args.amcl:
         data.update(dict(load_yaml(args.amcl)))
-    data["robot_model_type"] = _MODELS[args.model]
+    data["robot_model_type"] = _MODELS[args.model or "ackermann"]
     return from_mapping(AmclOptions, data, source=args.amcl or "localize", section="amcl")
 
 
@@ -209,24 +221,29 @@ def _run_bag(args: argparse.Namespace, out: Path) -> int:
     if not (args.initial or args.global_):
         raise ConfigError("localize --bag needs --initial x,y,yaw or --global")
     grid = load_map(args.map)
-    laser = parse_pose(args.laser_pose, "--laser-pose").as_array()
     extra: dict[str, Any] = {"global_localization_max_particles": 100000} if args.global_ \
         else {}
     extra.update({"sigma_hit": 0.2, "z_hit": 0.5, "z_rand": 0.5})  # an unknown real laser
-    if args.model == "ackermann":
-        args.model = "differential"  # a Pioneer 3-DX is differential-drive
+    if not args.model:
+        args.model = "differential"  # the common logging robots (Pioneer) are differential
     opts = _options(args, extra)
+    with open_bag(args.bag) as bag:
+        odoms, odom_source = _bag_odometry(bag, args)
+        if args.scan_topic not in bag.topics:
+            from ackernav.interop.bag import TopicNotFoundError
+            raise TopicNotFoundError(f"scan topic '{args.scan_topic}' is not in bag "
+                                     f"'{args.bag}'; it has: {', '.join(sorted(bag.topics))}")
+        scans = list(bag.scans(args.scan_topic))
+        laser, laser_source = _bag_laser_pose(bag, args, scans)
     rng = np.random.default_rng(args.seed)
     src = AmclPoseSource(grid, load_profile("hunter2"), opts, rng, laser,
                          global_localization=args.global_)
-    with open_bag(args.bag) as bag:
-        odoms = bag.odometry_from_tf("odom", "base_link")
-        scans = list(bag.scans(args.scan_topic))
     if args.max_scans > 0:
         scans = scans[: args.max_scans]
     stamps = np.array([o.stamp_ns for o in odoms])
     init = parse_pose(args.initial, "--initial") if args.initial else Pose2D(0.0, 0.0, 0.0)
     est_rows, odom_rows, t_rows, n_upd = [], [], [], 0
+    scans_used: list[Any] = []
     snaps: list[tuple[float, Any]] = []
     started = False
     travelled, last = 0.0, None
@@ -248,6 +265,7 @@ def _run_bag(args: argparse.Namespace, out: Path) -> int:
                 travelled += math.hypot(odom.x - last.x, odom.y - last.y)
             last = odom
             est_rows.append(e.pose.as_array())
+            scans_used.append(scan)
             odom_rows.append(compose(m2o, odom.pose))
             t_rows.append(scan.stamp_ns / 1e9)
             if len(snaps) < 3 and travelled >= (2.0 if len(snaps) == 1 else 10.0):
@@ -263,13 +281,25 @@ def _run_bag(args: argparse.Namespace, out: Path) -> int:
           f"{', global' if args.global_ else ''})")
     _write_bag_csv(out / "trajectory.csv", np.array(t_rows), est, dead)
     final_cov = src.amcl.estimate.covariance
+    std_xy = float(math.sqrt(max(final_cov[0, 0] + final_cov[1, 1], 0.0)))
+    std_yaw = float(math.degrees(math.sqrt(max(final_cov[2, 2], 0.0))))
+    converged = std_xy <= args.converged_std_m and std_yaw <= args.converged_std_deg
+    if not converged:
+        import sys
+        print(f"ackernav: warning: AMCL has not converged on {args.bag}: final spread "
+              f"{std_xy:.2f} m / {std_yaw:.1f} deg (limits --converged-std-m "
+              f"{args.converged_std_m:g}, --converged-std-deg {args.converged_std_deg:g}); "
+              "the pose is not to be trusted (check --laser-pose, --initial, the map)",
+              file=sys.stderr)
+    agreement = _map_agreement(grid, scans_used, est, laser)
     summary = {
         "bag": args.bag, "map": args.map, "pose_source": "amcl", "model": opts.robot_model_type,
         "global": bool(args.global_), "scans": len(est_rows), "filter_updates": n_upd,
         "odometry_travel_m": travelled, "duration_s": float(t_rows[-1] - t_rows[0]),
-        "final_pose": est[-1].tolist(), "final_std_xy_m": float(math.sqrt(max(
-            final_cov[0, 0] + final_cov[1, 1], 0.0))),
-        "final_std_yaw_deg": float(math.degrees(math.sqrt(max(final_cov[2, 2], 0.0)))),
+        "odometry": odom_source, "laser_pose": [float(v) for v in laser],
+        "laser_pose_source": laser_source,
+        "final_pose": est[-1].tolist(), "final_std_xy_m": std_xy, "final_std_yaw_deg": std_yaw,
+        "converged": converged, "map_agreement_median_m": agreement,
         "estimate_minus_odometry_final_m": float(gap[-1]),
         "estimate_minus_odometry_max_m": float(gap.max()),
         "ground_truth": "none in the bag: compare with the odometry and the map picture",
@@ -279,6 +309,94 @@ def _run_bag(args: argparse.Namespace, out: Path) -> int:
     emit(summary, args.json, f"{args.bag}: {len(est_rows)} scans, {n_upd} filter updates, "
          f"{travelled:.1f} m; final std {summary['final_std_xy_m']:.2f} m; wrote {out}")
     return 0
+
+
+def _bag_odometry(bag: Any, args: argparse.Namespace) -> tuple[list[Any], str]:
+    """Odometry from ``--odom TOPIC`` or the tf edge; an error naming what the bag lacks."""
+    from ackernav.interop.bag import TopicNotFoundError
+
+    topics = bag.topics
+    if args.odom:
+        if args.odom not in topics:
+            raise TopicNotFoundError(f"odometry topic '{args.odom}' is not in bag '{args.bag}'; "
+                                     f"it has: {', '.join(sorted(topics)) or 'none'}")
+        return list(bag.odometry(args.odom)), args.odom
+    if args.tf not in topics:
+        raise TopicNotFoundError(f"bag '{args.bag}' has no '{args.tf}' to take odometry from "
+                                 "(give --odom TOPIC); it has: "
+                                 f"{', '.join(sorted(topics)) or 'none'}")
+    odoms = bag.odometry_from_tf(args.odom_frame, args.base_frame, args.tf)
+    if not odoms:
+        raise TopicNotFoundError(f"no '{args.odom_frame}' -> '{args.base_frame}' transform on "
+                                 f"{args.tf} in bag '{args.bag}' (give --odom TOPIC, or "
+                                 "--odom-frame / --base-frame)")
+    return odoms, f"{args.tf} {args.odom_frame}->{args.base_frame}"
+
+
+def _bag_laser_pose(bag: Any, args: argparse.Namespace, scans: list[Any]
+                    ) -> tuple[Any, str]:
+    """The laser mount: ``--laser-pose`` if given (warning when the bag's tf disagrees),
+    else the bag's base -> laser transform (identity when the scan is in the base frame)."""
+    import sys
+
+    from ackernav.cli.slam import _laser_offset
+    from ackernav.errors import AckernavError
+    from ackernav.geometry.se2 import parse_pose
+
+    frame = scans[0].frame_id.lstrip("/") if scans else ""
+    try:
+        from_tf: tuple[float, float, float] | None = _laser_offset(bag, args.tf,
+                                                                   args.base_frame, frame)
+    except AckernavError:
+        from_tf = None
+    if args.laser_pose:
+        given = parse_pose(args.laser_pose, "--laser-pose").as_array()
+        if from_tf is not None:
+            d = math.hypot(given[0] - from_tf[0], given[1] - from_tf[1])
+            dyaw = abs((given[2] - from_tf[2] + math.pi) % (2 * math.pi) - math.pi)
+            if d > 0.01 or dyaw > math.radians(1.0):
+                print(f"ackernav: warning: --laser-pose {args.laser_pose} differs from the "
+                      f"bag's {args.base_frame} -> {frame} transform "
+                      f"({from_tf[0]:.3f},{from_tf[1]:.3f},{from_tf[2]:.4f}); using "
+                      "--laser-pose", file=sys.stderr)
+        return given, "--laser-pose"
+    if from_tf is None:
+        print(f"ackernav: warning: no {args.base_frame} -> {frame} transform on /tf_static or "
+              f"{args.tf} in {args.bag}: assuming the laser at the base origin (give "
+              "--laser-pose x,y,yaw)", file=sys.stderr)
+        return np.zeros(3), "assumed 0,0,0"
+    return np.asarray(from_tf, dtype=float), f"tf {args.base_frame}->{frame}"
+
+
+def _map_agreement(grid: Any, scans: list[Any], poses: Any, laser: Any,
+                   max_scans: int = 200) -> float | None:
+    """Median distance (m) from the scan endpoints, placed by the estimate, to the nearest
+    occupied map cell (over up to ``max_scans`` evenly spread scans); None without hits."""
+    from scipy.ndimage import distance_transform_edt
+
+    from ackernav.geometry.se2 import compose, transform_points
+
+    g = grid.geometry
+    occupied = grid.data >= 65
+    if not scans or not occupied.any():
+        return None
+    dist = distance_transform_edt(~occupied) * g.resolution_m
+    picks = np.unique(np.linspace(0, len(scans) - 1, min(max_scans, len(scans))).astype(int))
+    out: list[Any] = []
+    for k in picks:
+        sc = scans[k]
+        r = np.asarray(sc.ranges, dtype=float)
+        a = sc.angle_min + np.arange(r.size) * sc.angle_increment
+        ok = np.isfinite(r) & (r >= sc.range_min) & (r <= sc.range_max)
+        if not ok.any():
+            continue
+        pts = np.stack([r[ok] * np.cos(a[ok]), r[ok] * np.sin(a[ok])], axis=1)
+        world = transform_points(compose(np.asarray(poses[k]), laser), pts)
+        rc = np.asarray(g.world_to_cell(world))
+        inside = (rc[:, 0] >= 0) & (rc[:, 0] < g.height) & (rc[:, 1] >= 0) & (rc[:, 1] < g.width)
+        out.append(dist[rc[inside, 0], rc[inside, 1]])
+    hits = np.concatenate(out) if out else np.zeros(0)
+    return float(np.median(hits)) if hits.size else None
 
 
 def _write_bag_csv(path: Path, t: Any, est: Any, dead: Any) -> None:
