@@ -68,6 +68,9 @@ class MapperOptions:
     loop_ambiguity_ratio: float = opt(0.9, gt=0.0, le=1.0,
                                       doc="reject a closure whose second peak reaches this "
                                       "share of its response (a repetitive corridor)")
+    loop_ambiguity_window_m: float = opt(0.0, ge=0.0, le=50.0,
+                                         doc="half-width of the second-peak search about the "
+                                         "guess (0: the match window); the old map covers it")
     loop_reject_window_edge: bool = opt(True, doc="reject a closure whose best shift lies on "
                                         "the border of the search window")
     loop_min_kernel_weight: float = opt(0.0, ge=0.0, le=1.0,
@@ -162,6 +165,12 @@ class Mapper:
     def loop_closures(self) -> list[tuple[int, int]]:
         """Accepted loop closures as (old keyframe, new keyframe)."""
         return list(self._s.loops)
+
+    @property
+    def keyframe_scans(self) -> list[int]:
+        """Index (in the order added) of the scan that made each keyframe."""
+        sk = np.asarray(self._s.scan_kf, dtype=np.int64)
+        return [int(i) for i in np.searchsorted(sk, np.arange(len(self._s.keyframes)))]
 
     @property
     def graph(self) -> PoseGraph:
@@ -307,25 +316,29 @@ class Mapper:
         since = travel[k] - (travel[s.loops[-1][1]] if s.loops else 0.0)
         window_m = min(o.loop_search_window_m + o.loop_search_window_per_m * since,
                        max(o.loop_search_window_max_m, o.loop_search_window_m))
-        reach = o.loop_search_maximum_distance + window_m - o.loop_search_window_m
+        wide_m = max(window_m, o.loop_ambiguity_window_m)
+        reach = o.loop_search_maximum_distance + wide_m - o.loop_search_window_m
         ok = (d <= reach) & (travel[k] - travel[:k] >= o.loop_minimum_travel_m)
         if not np.any(ok):
             return False
         cand = int(np.flatnonzero(ok)[np.argmin(d[ok])])
+        if d[cand] > o.loop_search_maximum_distance + window_m - o.loop_search_window_m:
+            return False
         lo = max(0, cand - o.loop_submap_keyframes)
         hi = min(k, cand + o.loop_submap_keyframes + 1)
         hi = min(hi, int(np.searchsorted(travel, travel[k] - o.loop_minimum_travel_m)) + 1)
         members = set(range(lo, max(hi, cand + 1)))
-        if window_m > o.loop_search_window_m:
+        if wide_m > o.loop_search_window_m:
             # a wide window needs the old map all across it: the nearest old keyframes
             near = np.flatnonzero(ok)[np.argsort(d[ok], kind="stable")]
             members.update(int(i) for i in near[:o.loop_submap_max_keyframes])
-        grid = self._grid_of(sorted(members), extra_margin_m=window_m)
+        grid = self._grid_of(sorted(members), extra_margin_m=wide_m)
         res = self.matcher.match(grid, s.keyframes[k].points, poses[k], window_m=window_m,
                                  window_rad=o.loop_search_window_rad,
                                  min_response=o.loop_match_minimum_response_fine,
                                  ambiguity_radius_m=o.loop_ambiguity_radius_m,
-                                 ambiguity_ratio=o.loop_ambiguity_ratio)
+                                 ambiguity_ratio=o.loop_ambiguity_ratio,
+                                 ambiguity_window_m=o.loop_ambiguity_window_m or None)
         if res is None:
             return False
         meas = relative(poses[cand], res.pose)

@@ -137,11 +137,13 @@ class ScanMatcher:
     def match(self, grid: LikelihoodGrid, points: ArrayLike, guess: ArrayLike,
               window_m: float | None = None, window_rad: float | None = None,
               min_response: float = 0.0, ambiguity_radius_m: float = 0.0,
-              ambiguity_ratio: float = 1.0) -> MatchResult | None:
+              ambiguity_ratio: float = 1.0, ambiguity_window_m: float | None = None
+              ) -> MatchResult | None:
         """Best pose of ``points`` (laser/base frame) near ``guess``; None if no pose in the
         window reaches ``min_response``. With ``ambiguity_radius_m > 0`` the window is searched
-        again outside that radius of the best shift: ``second_response`` is the best there if
-        it reaches ``ambiguity_ratio`` x the best response (a repetitive place), else 0."""
+        again outside that radius of the best shift (over ``ambiguity_window_m`` about the
+        guess when given, else the same window): ``second_response`` is the best there if it
+        reaches ``ambiguity_ratio`` x the best response (a repetitive place), else 0."""
         o = self.options
         pts = downsample_points(np.asarray(points, dtype=float).reshape(-1, 2),
                                 o.point_spacing_m)
@@ -164,7 +166,9 @@ class ScanMatcher:
             return None
         second = 0.0
         if ambiguity_radius_m > 0.0:
-            a2, _, _, best2 = kern.bnb_search(grid.fine, grid.coarse, grid.block, cells, window,
+            wide = window if ambiguity_window_m is None else max(
+                window, int(math.ceil(ambiguity_window_m / res)))
+            a2, _, _, best2 = kern.bnb_search(grid.fine, grid.coarse, grid.block, cells, wide,
                                               ambiguity_ratio * float(best) - 1e-12, dr, dc,
                                               ambiguity_radius_m / res)
             second = float(best2) if a2 >= 0 else 0.0
