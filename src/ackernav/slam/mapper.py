@@ -51,7 +51,7 @@ class MapperOptions:
     do_loop_closing: bool = opt(True)
     loop_search_maximum_distance: float = opt(4.0, gt=0.0, le=100.0)
     loop_minimum_travel_m: float = opt(10.0, ge=0.0, doc="travel between the two keyframes")
-    loop_match_minimum_response_fine: float = opt(0.55, ge=0.0, le=1.0)
+    loop_match_minimum_response_fine: float = opt(0.6, ge=0.0, le=1.0)
     loop_search_window_m: float = opt(1.5, gt=0.0, le=20.0)
     loop_search_window_rad: float = opt(0.35, gt=0.0, le=math.pi)
     loop_search_window_per_m: float = opt(0.0, ge=0.0, le=1.0,
@@ -65,7 +65,7 @@ class MapperOptions:
     loop_ambiguity_radius_m: float = opt(1.0, ge=0.0, le=20.0,
                                          doc="a second peak this far from the best is another "
                                          "place (0: no ambiguity test)")
-    loop_ambiguity_ratio: float = opt(0.9, gt=0.0, le=1.0,
+    loop_ambiguity_ratio: float = opt(0.85, gt=0.0, le=1.0,
                                       doc="reject a closure whose second peak reaches this "
                                       "share of its response (a repetitive corridor)")
     loop_ambiguity_window_m: float = opt(0.0, ge=0.0, le=50.0,
@@ -96,8 +96,11 @@ class MapperOptions:
     log_odds_miss: float = opt(-0.4, lt=0.0)
     matcher: ScanMatcherOptions = opt(ScanMatcherOptions(covariance_floor_m=0.03,
                                                          covariance_floor_rad=0.01))
+    # DCS width 30 (phi 900): closures are verified before they enter, so a true one whose
+    # correction is large against its tight match covariance must still pull (width 3: MIT
+    # corridor ATE 3.1 m with no wrong closure accepted, width 30: 1.4 m)
     graph: PoseGraphOptions = opt(PoseGraphOptions(robust_kernel="dcs", max_iterations=20,
-                                                   robust_kernel_width=3.0,
+                                                   robust_kernel_width=30.0,
                                                    relative_tolerance=1e-6))
 
 
