@@ -54,7 +54,7 @@ class MapperOptions:
     loop_match_minimum_response_fine: float = opt(0.6, ge=0.0, le=1.0)
     loop_search_window_m: float = opt(1.5, gt=0.0, le=20.0)
     loop_search_window_rad: float = opt(0.35, gt=0.0, le=math.pi)
-    loop_search_window_per_m: float = opt(0.0, ge=0.0, le=1.0,
+    loop_search_window_per_m: float = opt(0.01, ge=0.0, le=1.0,
                                           doc="xy window (and search distance) growth per "
                                           "metre travelled since the last closure")
     loop_search_window_max_m: float = opt(8.0, gt=0.0, le=50.0, doc="xy window cap")
