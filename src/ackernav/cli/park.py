@@ -148,7 +148,9 @@ def _scene_and_slot(args: argparse.Namespace) -> tuple[Any, Any]:
     check_rows(world, (args.side,))
     slot = parse_slot(args.slot) if args.slot is not None else None
     if slot is not None:
-        check_slot_geometry(world, slot)
+        from ackernav.robot.profile import load_profile
+
+        check_slot_geometry(world, slot, footprint=load_profile(args.profile).footprint)
     return world, slot
 
 
@@ -283,7 +285,7 @@ def _unpark(args: argparse.Namespace) -> int:
     check_rows(world, (args.side,))
     slot = parse_slot(args.slot) if args.slot is not None else None
     if slot is not None:
-        check_slot_geometry(world, slot)
+        check_slot_geometry(world, slot, footprint=load_profile(args.profile).footprint)
     out = Path(args.output) if args.output else None
     from ackernav.evaluation.unpark import run_unpark
 

@@ -48,6 +48,7 @@ from ackernav.parking.detection import DetectedSlot, SlotDetector
 from ackernav.parking.manoeuvre import Manoeuvre
 from ackernav.parking.outcome import OutcomeBounds
 from ackernav.parking.planned import PlannedManoeuvre
+from ackernav.parking.scan_gaps import ScanGapsDetector
 from ackernav.parking.scripted import ScriptedManoeuvre
 from ackernav.robot.interface import Observation, Robot, SteerCommand, Twist
 from ackernav.robot.profile import RobotProfile
@@ -96,6 +97,11 @@ class ParkMissionOptions:
     # The monitor's memory: the detector's fine hits within this radius (behind the robot,
     # where the laser cannot see).
     memory_radius_m: float = opt(2.5, gt=0.0, le=20.0)
+    # Raw scan points this close to a remembered hit are that surface: the memory's mean
+    # hit positions stand for it, without the raw range noise (harsh noise puts raw points
+    # a few centimetres off a wall the plan passes 3 cm from, and the monitor would hold
+    # the robot there); points away from the memory (something new) are kept.
+    memory_merge_m: float = opt(0.08, ge=0.0, le=1.0)
     # Laser odometry matches a scan only once the robot moved this much (AMCL's update_min_d
     # and update_min_a rule): a stand-still scan adds nothing.
     match_min_d_m: float = opt(0.005, ge=0.0, le=1.0)
@@ -195,6 +201,11 @@ class ParkMission(MissionState):
         self.detector: SlotDetector = make_detector(self.method.detector, task.sides,
                                                     parts.laser_mount)
         self.manoeuvre = make_manoeuvre(self.method, profile, self.detector, o)
+        if (isinstance(self.manoeuvre, PlannedManoeuvre)
+                and isinstance(self.detector, ScanGapsDetector)):
+            # The search reports what the manoeuvre can park in: its own shortest slot.
+            self.detector.accept_length(self.manoeuvre.shortest_slot_m(
+                self.detector.options.nominal_depth_m))
         self.monitor = (CollisionMonitor(o.monitor, profile.footprint, profile.wheelbase_m)
                         if self.method.monitor == "tight" else None)
         self._lo = LaserOdometry(parts.laser_mount)
@@ -301,8 +312,8 @@ class ParkMission(MissionState):
         pts = transform_points(inverse(pose), self.detector.points_near(
             pose[:2], self.options.memory_radius_m))
         if obs.scans:
-            pts = np.vstack([transform_points(self.parts.laser_mount, obs.scans[-1].points()),
-                             pts])
+            raw = transform_points(self.parts.laser_mount, obs.scans[-1].points())
+            pts = np.vstack([_unexplained(raw, pts, self.options.memory_merge_m), pts])
         if self.monitor.filter(twist, pts).action == "stop":
             self.monitor_stops += 1
             steer = cmd.steer_rad if isinstance(cmd, SteerCommand) else 0.0
@@ -349,6 +360,17 @@ class ParkMission(MissionState):
             "navigator_status": self.parts.navigator.status,
             **est,
         }
+
+
+def _unexplained(points: NDArray[np.float64], memory: NDArray[np.float64],
+                 radius_m: float) -> NDArray[np.float64]:
+    """``points`` farther than ``radius_m`` from every ``memory`` point."""
+    if radius_m <= 0.0 or len(memory) == 0 or len(points) == 0:
+        return points
+    from scipy.spatial import cKDTree
+
+    d, _ = cKDTree(memory).query(points, k=1, distance_upper_bound=radius_m)
+    return np.asarray(points[~np.isfinite(d)], dtype=float)
 
 
 def known_slot(task: ParkingTask, map_to_frame: NDArray[np.float64]) -> DetectedSlot:

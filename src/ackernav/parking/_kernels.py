@@ -11,7 +11,7 @@ import numpy as np
 from numba import njit
 from numpy.typing import NDArray
 
-__all__ = ["accumulate_hits", "aligned_cells", "cell_means_near"]
+__all__ = ["accumulate_hits", "accumulate_passes", "aligned_cells", "cell_means_near"]
 
 
 @njit(cache=True)
@@ -91,3 +91,31 @@ def aligned_cells(hits: NDArray[np.uint16], xsum: NDArray[np.float32],
                 ys[i, t] = ysum[i, j]
                 xs[i, t] = xsum[i, j]
     return h, ys, xs
+
+
+@njit(cache=True)
+def accumulate_passes(passes: NDArray[np.uint16], lx: float, ly: float,
+                      ex: NDArray[np.float64], ey: NDArray[np.float64], x0: float, y0: float,
+                      cell: float, stop_cells: int) -> None:
+    """Count, per grid cell, the beams from the laser at row-frame (lx, ly) to the ends
+    (ex, ey) that crossed the cell's lateral centre line inside it and went on at least
+    ``stop_cells`` cells further (the laser looked through it), in place. The grid's cell
+    (i, j) spans x0 + i * cell .. and y0 + j * cell .."""
+    nx, ny = passes.shape
+    jl = int(np.floor((ly - y0) / cell))
+    for k in range(ex.shape[0]):
+        je = int(np.floor((ey[k] - y0) / cell))
+        dy = ey[k] - ly
+        if abs(dy) < 1e-9:
+            continue
+        step = 1 if je > jl else -1
+        j = jl + step
+        last = je - step * stop_cells
+        while (step > 0 and j <= last) or (step < 0 and j >= last):
+            if 0 <= j < ny:
+                yc = y0 + (j + 0.5) * cell
+                x = lx + (ex[k] - lx) * (yc - ly) / dy
+                i = int(np.floor((x - x0) / cell))
+                if 0 <= i < nx and passes[i, j] < 65535:
+                    passes[i, j] += 1
+            j += step

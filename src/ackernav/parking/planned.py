@@ -56,6 +56,9 @@ class PlannedOptions:
     steer_fraction: float = opt(0.92, gt=0.1, le=1.0)
     tight_steer_fraction: float = opt(1.0, gt=0.1, le=1.0)
     reserve_gear_changes: int = opt(1, ge=0, le=10)
+    # The shortest slot the manoeuvre accepts: its plan leaves this many gear changes of
+    # the budget for corrections (1.45 m parked 5/5 by the sweep; 1.40 m only 3/5).
+    limit_reserve_gear_changes: int = opt(2, ge=0, le=10)
     aisle_m: float = opt(2.5, gt=0.5, le=20.0)
     max_gear_changes: int = opt(8, ge=1, le=50)
     done_lateral_m: float = opt(0.03, gt=0.0, le=0.5)
@@ -66,14 +69,19 @@ class PlannedOptions:
     resume_gap_m: float = opt(0.2, gt=0.0, le=2.0)
     pocket_tolerance_m: float = opt(0.1, ge=0.0, le=2.0)
     max_slot_jump_m: float = opt(0.3, gt=0.0, le=5.0)
+    # At a cusp the robot stands and re-steers: at least ``steer_settle_min_s`` (the
+    # actuator's lag), at most ``steer_settle_s``, until the steering feedback is within
+    # the tracker's ``steer_ready_rad`` of the move's first angle.
     steer_settle_s: float = opt(1.2, ge=0.0, le=5.0)
-    approach_speed_mps: float = opt(0.4, gt=0.0, le=1.5)
+    steer_settle_min_s: float = opt(0.2, ge=0.0, le=5.0)
+    approach_speed_mps: float = opt(0.6, gt=0.0, le=1.5)
     intrusion_points: int = opt(4, ge=1, le=1000)
     intrusion_margin_m: float = opt(0.1, ge=0.0, le=1.0)
     unconfirmed_margin_m: float = opt(0.25, ge=0.0, le=1.0)
     refresh_period_s: float = opt(0.5, gt=0.0, le=10.0)
     stall_s: float = opt(3.0, gt=0.0, le=60.0)
-    max_stalls: int = opt(4, ge=0, le=100)
+    max_stalls: int = opt(6, ge=0, le=100)
+    stall_retreat_m: float = opt(0.15, ge=0.0, le=2.0)
     tracker: TrackerOptions = opt(TrackerOptions())
     search: MoveSearchOptions = opt(MoveSearchOptions())
 
@@ -104,6 +112,8 @@ class PlannedManoeuvre:
         self._region: Region | None = None
         self._last_dir = 1
         self._settle_until = -1.0
+        self._settle_from = -1.0
+        self._retreat: Move | None = None
         self._phase = "idle"
         self._lane_y: float | None = None
         self._confirmed = False
@@ -167,7 +177,11 @@ class PlannedManoeuvre:
             self._abort("an obstacle entered the slot")
             return SteerCommand(0.0, 0.0)
         if t_s < self._settle_until:
-            return SteerCommand(0.0, self.tracker.initial_steer())
+            target = self.tracker.initial_steer()
+            ready = abs(odom.steer_rad - target) <= self.options.tracker.steer_ready_rad
+            if not ready or t_s < self._settle_from + self.options.steer_settle_min_s:
+                return SteerCommand(0.0, target)
+            self._settle_until = t_s
         if not self.tracker.done and self._approaching and t_s >= self._next_refresh:
             self._next_refresh = t_s + self.options.refresh_period_s
             self._update_approach(pose)
@@ -179,10 +193,43 @@ class PlannedManoeuvre:
             if self.stalls > self.options.max_stalls:
                 self._abort(f"held still {self.stalls} times (an obstacle blocks the path)")
                 return SteerCommand(0.0, 0.0)
-            self.tracker.stop()  # give the move up and re-plan from where the robot stands
+            # Give the move up: back off along what was driven, then re-plan from there
+            # with the newest slot estimate (resuming mid-move where the plan passes).
+            back = self.tracker.driven_back(pose, self.options.stall_retreat_m)
+            self.tracker.stop()
+            if back is not None:
+                self._queue.insert(0, Move(-self.tracker.direction,
+                                           self.to_canonical(back), (0.0,)))
+                self._retreat = self._queue[0]
         if abs(odom.v_mps) > 0.01:
             return SteerCommand(0.0, 0.0)  # wait for the stop before deciding
         return self._next(t_s, pose)
+
+    def shortest_slot_m(self, depth_m: float, resolution_m: float = 0.005) -> float:
+        """The shortest slot ``depth_m`` deep (between walls from the kerb) the manoeuvre
+        plans into from the aisle within ``max_gear_changes`` less
+        ``limit_reserve_gear_changes``: the acceptance length it asks of a detector."""
+        o = self.options
+        fp = self.profile.footprint
+        budget = o.max_gear_changes - o.limit_reserve_gear_changes
+
+        def fits(length: float) -> bool:
+            region = ParkingRegion.for_slot(length, depth_m, fp.center_offset_m, o.aisle_m,
+                                            o.wall_margin_m)
+            for fraction in dict.fromkeys((o.steer_fraction, o.tight_steer_fraction)):
+                for first in (1, -1):
+                    moves = unpark_moves(region, fp, fraction * self._kappa_max, first=first)
+                    if moves is not None and _gear_changes(reverse_moves(moves), 1) <= budget:
+                        return True
+            return False
+
+        lo, hi = fp.length_m, 4.0 * fp.length_m   # too short to fit at all; roomy
+        if not fits(hi):
+            return math.inf
+        while hi - lo > resolution_m:
+            mid = 0.5 * (lo + hi)
+            lo, hi = (lo, mid) if fits(mid) else (mid, hi)
+        return hi
 
     # Frames --------------------------------------------------------------------------
     def _set_slot(self, slot: DetectedSlot) -> None:
@@ -248,10 +295,7 @@ class PlannedManoeuvre:
                 if approach:
                     queue = [self._approach(here, park[0].poses[0]), *park]
                 else:
-                    # The tracker absorbs the small remaining offset.
-                    gaps = [_pose_gap(here, m.poses[0]) for m in park]
-                    best = int(np.argmin(gaps))
-                    queue = park[best:] if gaps[best] <= o.resume_gap_m else []
+                    queue = _resume(here, park, o.resume_gap_m)
                 options.append((_gear_changes(queue, self._last_dir), park, queue))
         fits = [c for c in options if c[0] <= budget]
         if not fits:
@@ -340,7 +384,7 @@ class PlannedManoeuvre:
                 self._abort("no manoeuvre fits the slot")
                 return SteerCommand(0.0, 0.0)
             self._phase = "moves"
-        elif self._phase == "moves" and self._queue:
+        elif self._phase == "moves" and self._queue and self._queue[0] is not self._retreat:
             off = _pose_gap(here, self._queue[0].poses[0])
             if changed or off > o.replan_offset_m:
                 self._replan(pose, approach=False)
@@ -377,6 +421,7 @@ class PlannedManoeuvre:
                                  o.approach_speed_mps if self._approaching else None)
         self._still_since = None
         self._settle_until = t_s + o.steer_settle_s
+        self._settle_from = t_s
         return SteerCommand(0.0, self.tracker.initial_steer())
 
     def _refresh_slot(self) -> bool:
@@ -436,6 +481,31 @@ def _gear_changes(moves: Sequence[Move], direction: int) -> int:
             changes += 1
             direction = m.direction
     return changes
+
+
+def _resume(here: NDArray[np.float64], park: Sequence[Move], gap_m: float) -> list[Move]:
+    """The moves left of ``park`` from the planned pose nearest ``here`` (mid-move too:
+    where a held move stopped), or none if it is further than ``gap_m``; the tracker
+    absorbs the small remaining offset."""
+    best, bi, bj = math.inf, 0, 0
+    for i, m in enumerate(park):
+        g = _pose_gaps(here, m.poses)
+        j = int(np.argmin(g))
+        if float(g[j]) < best:
+            best, bi, bj = float(g[j]), i, j
+    if best > gap_m:
+        return []
+    m = park[bi]
+    if bj >= len(m.poses) - 2:
+        return list(park[bi + 1:])
+    return [Move(m.direction, m.poses[bj:], m.steer_rad), *park[bi + 1:]]
+
+
+def _pose_gaps(a: NDArray[np.float64], poses: NDArray[np.float64]) -> NDArray[np.float64]:
+    """:func:`_pose_gap` from ``a`` to every pose of ``poses``."""
+    p = np.asarray(poses, dtype=float)
+    return np.asarray(np.hypot(p[:, 0] - a[0], p[:, 1] - a[1])
+                      + 0.5 * np.abs(wrap_angle(p[:, 2] - a[2])), dtype=float)
 
 
 def _pose_gap(a: NDArray[np.float64], b: NDArray[np.float64]) -> float:

@@ -30,14 +30,23 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, replace
-from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from ackernav.config import opt
 from ackernav.geometry.se2 import Pose2D, compose, transform_points
-from ackernav.parking._kernels import accumulate_hits, aligned_cells, cell_means_near
+from ackernav.parking._kernels import (
+    accumulate_hits,
+    accumulate_passes,
+    aligned_cells,
+    cell_means_near,
+)
+from ackernav.parking._scan_cells import blocked_columns as _blocked
+from ackernav.parking._scan_cells import body as _body
+from ackernav.parking._scan_cells import bridge as _bridge
+from ackernav.parking._scan_cells import range_noise as _range_noise
+from ackernav.parking._scan_cells import runs as _runs
 from ackernav.parking.detection import DetectedSlot, Side
 from ackernav.robot.interface import LaserScan
 
@@ -61,7 +70,7 @@ class ScanGapsOptions:
     min_length_m: float = opt(MIN_PARKABLE_LENGTH_M, gt=0.0, le=20.0)
     min_depth_m: float = opt(0.80, gt=0.0, le=10.0)
     max_depth_m: float = opt(1.60, gt=0.0, le=10.0)
-    max_lateral_m: float = opt(4.0, gt=0.0, le=30.0)
+    max_lateral_m: float = opt(5.5, gt=0.0, le=30.0)
     min_kerb_distance_m: float = opt(0.9, gt=0.0, le=30.0)
     kerb_band_m: float = opt(0.05, gt=0.0, le=0.5)
     touch_kerb_m: float = opt(0.12, ge=0.0, le=1.0)
@@ -83,6 +92,25 @@ class ScanGapsOptions:
     kerb_track_m: float = opt(1.0, gt=0.0, le=20.0)
     kerb_track_min_hits: int = opt(20, ge=1, le=100000)
     face_gap_m: float = opt(0.10, ge=0.0, le=1.0)
+    # The depth of a standard parallel slot: objects that touch the kerb line but reach
+    # less far (short boxes) do not make the slot shallower; the floor in front is free.
+    nominal_depth_m: float = opt(1.0, gt=0.0, le=10.0)
+    # Measured lengths within this of ``min_length_m`` count as long enough (the ends are
+    # measured to about a cell; the threshold is inclusive).
+    length_tolerance_m: float = opt(0.02, ge=0.0, le=0.5)
+    # The kerb is the deepest line within this of the row's front line (a wall further
+    # behind the kerb, seen past the row's ends, is not it).
+    max_row_depth_m: float = opt(1.4, gt=0.0, le=10.0)
+    # No kerb wall (only parked objects in view): the line found is the objects' front
+    # line when hits lie this much deeper behind it on at least ``virtual_min_faces``
+    # side faces; the kerb line is then the depth the faces reach.
+    # The search band about a face covers ``face_band_sigmas`` of the range noise measured
+    # on the scans (the second differences of neighbouring beams' ranges).
+    face_band_sigmas: float = opt(2.5, ge=0.0, le=10.0)
+    max_face_spread_m: float = opt(0.10, ge=0.0, le=1.0)
+    virtual_deep_m: float = opt(0.15, gt=0.0, le=2.0)
+    virtual_min_faces: int = opt(2, ge=1, le=100)
+    virtual_face_min_hits: int = opt(3, ge=1, le=1000)
 
 
 class ScanGapsDetector:
@@ -100,6 +128,8 @@ class ScanGapsDetector:
         self.reported: list[DetectedSlot] = []
         self._frame: NDArray[np.float64] | None = None
         self._hits = np.zeros((self._nx, self._ny), dtype=np.uint16)
+        # Beams that looked through each cell (free floor, where no kerb wall is hit).
+        self._passes = np.zeros((self._nx, self._ny), dtype=np.uint16)
         self._ysum = np.zeros((self._nx, self._ny), dtype=np.float32)
         self._xsum = np.zeros((self._nx, self._ny), dtype=np.float32)
         # Incremental summaries for the kerb search (kept by ``accumulate_hits``): per cell,
@@ -112,14 +142,18 @@ class ScanGapsDetector:
         self._scans = 0
         self._cols_hit = [self._nx, 0]  # the range of columns with hits, [first, last + 1)
         self._pending: list[NDArray[np.float64]] = []
+        self._pending_ends: list[tuple[NDArray[np.float64], NDArray[np.float64]]] = []
+        self._noise_samples: list[float] = []
         self._first: NDArray[np.float64] | None = None
 
     def reset(self) -> None:
         """Forget the row frame, the hits and the reported slots."""
         self._frame = None
         self._pending = []
+        self._pending_ends = []
         self._first = None
         self._hits[:] = 0
+        self._passes[:] = 0
         self._ysum[:] = 0.0
         self._xsum[:] = 0.0
         self._seen3[:] = False
@@ -127,6 +161,22 @@ class ScanGapsDetector:
         self._lat_hits[:] = 0
         self._cols_hit = [self._nx, 0]
         self.reported = []
+
+    def accept_length(self, min_length_m: float) -> None:
+        """Report slots from ``min_length_m`` on (inclusive): the acceptance length of the
+        manoeuvre that will park in them."""
+        if not (math.isfinite(min_length_m) and min_length_m > 0):
+            raise ValueError(f"min_length_m must be a positive length, got {min_length_m}")
+        self.options = replace(self.options, min_length_m=float(min_length_m))
+
+    @property
+    def range_noise_m(self) -> float:
+        """The laser's range noise (standard deviation, m) as measured on the recent scans
+        (median over scans), capped at ``max_face_spread_m``."""
+        if not self._noise_samples:
+            return 0.0
+        v = float(np.median(self._noise_samples))
+        return min(v, self.options.max_face_spread_m) if math.isfinite(v) else 0.0
 
     @property
     def frame(self) -> NDArray[np.float64] | None:
@@ -136,6 +186,26 @@ class ScanGapsDetector:
     # Accumulation ------------------------------------------------------------------------
     def _points(self, scan: LaserScan, pose: NDArray[np.float64]) -> NDArray[np.float64]:
         return transform_points(compose(pose, self._mount), scan.points(self.options.max_range_m))
+
+    def _beam_ends(self, scan: LaserScan, pose: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Where every valid beam ended (a hit, or ``max_range_m`` for no return), in the
+        frame of the poses fed; NaN beams and returns closer than the minimum are left out."""
+        r = scan.ranges.astype(float)
+        limit = min(self.options.max_range_m, scan.range_max)
+        far = np.isposinf(r) | (np.isfinite(r) & (r > limit))
+        ok = far | (np.isfinite(r) & (r >= scan.range_min))
+        rr = np.where(far, limit, r)[ok]
+        a = scan.angles[ok]
+        local = np.stack([rr * np.cos(a), rr * np.sin(a)], axis=1)
+        return transform_points(compose(pose, self._mount), local)
+
+    def _add_passes(self, pose: NDArray[np.float64], ends: NDArray[np.float64]) -> None:
+        o = self.options
+        laser = compose(pose, self._mount)[:2].reshape(1, 2)
+        lr = self._to_row(laser)[0]
+        er = self._to_row(ends)
+        accumulate_passes(self._passes, float(lr[0]), float(lr[1]), er[:, 0], er[:, 1],
+                          -o.behind_m, -o.max_lateral_m, o.cell_m, 2)
 
     def _choose_frame(self, pts: NDArray[np.float64], pose: NDArray[np.float64]) -> None:
         o = self.options
@@ -175,17 +245,26 @@ class ScanGapsDetector:
         pts = self._points(scan, p)
         if pts.size == 0:
             return []
+        ends = self._beam_ends(scan, p)
+        self._noise_samples.append(_range_noise(scan, o.max_range_m))
+        if len(self._noise_samples) > 200:
+            del self._noise_samples[:100]
         if self._frame is None:
             # Choose the row frame once the robot has travelled far enough to have seen a
             # good stretch of kerb; until then keep the points.
             if self._first is None:
                 self._first = p.copy()
             self._pending.append(pts)
+            self._pending_ends.append((p.copy(), ends))
             if math.hypot(p[0] - self._first[0], p[1] - self._first[1]) < o.frame_after_m:
                 return []
             pts = np.vstack(self._pending)
             self._pending = []
             self._choose_frame(pts, self._first)
+            for q, e in self._pending_ends[:-1]:
+                self._add_passes(q, e)
+            self._pending_ends = []
+        self._add_passes(p, ends)
         rp = self._to_row(pts)
         ix = np.floor((rp[:, 0] + o.behind_m) / o.cell_m).astype(np.int64)
         iy = np.floor((rp[:, 1] + o.max_lateral_m) / o.cell_m).astype(np.int64)
@@ -233,7 +312,8 @@ class ScanGapsDetector:
     # Extraction --------------------------------------------------------------------------
     def _kerb_index(self, side: Side) -> int | None:
         """The kerb: the deepest lateral line seen over at least ``kerb_min_length_m`` of
-        the row (parked cars' fronts also make lines, nearer to the track)."""
+        the row within ``max_row_depth_m`` of the nearest such line (parked cars' fronts
+        also make lines, nearer to the track; a wall far behind the kerb is not it)."""
         o = self.options
         # Length seen per lateral bin, counting a column if the bin or a neighbour was hit
         # (kept up to date by ``accumulate_hits``).
@@ -245,11 +325,46 @@ class ScanGapsDetector:
         strong = np.flatnonzero(mask & (length >= o.kerb_min_length_m))
         if strong.size == 0:
             return None
+        nearest = np.abs(y[strong]).min()
+        strong = strong[np.abs(y[strong]) <= nearest + o.max_row_depth_m]
         k = int(strong.max() if side == "left" else strong.min())
         # Refine to the densest bin of that line.
         lo, hi = max(k - 2, 0), min(k + 3, self._ny)
         prof = self._lat_hits[lo:hi]
         return lo + int(np.argmax(prof))
+
+    def _virtual_kerb(self, k: int, sgn: int) -> tuple[int, float] | None:
+        """Where no kerb wall stands behind line ``k`` (only parked objects in view, ``k``
+        their front line): (index, row-frame y) of the kerb line the objects' side faces
+        reach, or None if ``k`` is a kerb wall (nothing seen behind it along the row)."""
+        o = self.options
+        deep0 = k + sgn * round(o.virtual_deep_m / o.cell_m)
+        deep1 = k + sgn * round(o.max_row_depth_m / o.cell_m)
+        lo, hi = (deep0, deep1 + 1) if sgn > 0 else (deep1, deep0 + 1)
+        lo, hi = max(lo, 0), min(hi, self._ny)
+        if hi <= lo:
+            return None
+        sub = self._hits[:, lo:hi]
+        cols = np.flatnonzero(sub.sum(axis=1, dtype=np.int64) >= o.virtual_face_min_hits)
+        if cols.size == 0:
+            return None
+        # Side faces: runs of such columns (a face spreads over a few cells of range noise).
+        faces = _runs(_bridge(np.isin(np.arange(self._nx), cols), 2))
+        deepest: list[tuple[int, float]] = []
+        for a, b in faces:
+            prof = sub[a:b].sum(axis=0, dtype=np.int64)
+            occ = np.flatnonzero(prof >= 2)
+            if occ.size == 0:
+                continue
+            j = int(occ.max() if sgn > 0 else occ.min())
+            ys = self._ysum[a:b, lo + j].sum(dtype=np.float64)
+            deepest.append((lo + j, float(ys / max(float(prof[j]), 1.0))))
+        if len(deepest) < o.virtual_min_faces:
+            return None
+        # The faces seen to their back corners reach the kerb; partly hidden ones less far.
+        deepest.sort(key=lambda d: d[1] * sgn)
+        q = deepest[int(round(0.75 * (len(deepest) - 1)))]
+        return q
 
     @property
     def min_parkable_length_m(self) -> float:
@@ -276,18 +391,38 @@ class ScanGapsDetector:
         if k is None:
             return []
         sgn = 1 if side == "left" else -1
+        # No kerb wall behind the line found: it is the parked objects' front line, and the
+        # kerb line is where their side faces end; the floor is seen free where beams
+        # passed the kerb line.
+        virtual = self._virtual_kerb(k, sgn)
+        # The range noise the scans show: the face search band and the end shifts widen
+        # with it (two columns and ``max_face_shift_m`` cover the default laser's).
+        noise = self.range_noise_m
+        extra = max(0, math.ceil(o.face_band_sigmas * noise / o.cell_m) - 2)
+        shift_max = max(o.max_face_shift_m, o.face_band_sigmas * noise)
+        # Inclusive threshold: a slot measured within the ends' uncertainty of the length
+        # asked counts as long enough.
+        tolerance = max(o.length_tolerance_m, o.face_band_sigmas * noise)
+        kerb_y: float | None = None
+        if virtual is not None:
+            k, kerb_y = virtual
         band = max(1, round(o.kerb_band_m / o.cell_m))
         depth_cells = round(o.max_depth_m / o.cell_m)
         # The side's cells with every column shifted onto the local kerb line (a row frame
         # a fraction of a degree off, or odometry drift, moves the kerb a few cells along the
         # row; its range noise would otherwise spill into the front cells).
         t0, t1 = (-depth_cells, band + 1) if sgn > 0 else (-band, depth_cells + 1)
-        hits, ysum, xsum = self._aligned(k, t0, t1)
-        k = -t0  # the kerb's index in the aligned cells
+        hits, ysum, xsum = self._aligned(k, t0, t1, track=virtual is None)
         # Index ranges in front of the kerb (towards the track) and on the kerb itself.
-        j0 = 0 if sgn > 0 else k + band + 1  # first front index
-        front = hits[:, :k - band] if sgn > 0 else hits[:, j0:]
-        kerb_hits = hits[:, k - band:k + band + 1].sum(axis=1, dtype=np.int64)
+        kk = -t0  # the kerb's index in the aligned cells
+        j0 = 0 if sgn > 0 else kk + band + 1  # first front index
+        front = hits[:, :kk - band] if sgn > 0 else hits[:, j0:]
+        if virtual is None:
+            kerb_hits = hits[:, kk - band:kk + band + 1].sum(axis=1, dtype=np.int64)
+        else:
+            kerb_hits = self._passes[:, max(k - band, 0):k + band + 1].sum(axis=1,
+                                                                            dtype=np.int64)
+        k = kk
         kerb = kerb_hits > 0
         blocked = _blocked(front.sum(axis=1, dtype=np.int64), kerb_hits,
                            o.min_block_fraction)
@@ -299,36 +434,45 @@ class ScanGapsDetector:
             if (a * o.cell_m - o.behind_m) < -o.start_margin_m:
                 continue  # begins behind where the search started: not driven along
             length = (b - a) * o.cell_m
-            if length + 2 * o.max_face_shift_m < min_length_m:
+            if length + 2 * shift_max + tolerance < min_length_m:
                 continue
             cells = (hits, ysum, xsum)
             (d0, f0, y0, x0), (d1, f1, y1, x1) = (
-                self._end_depth(cells, front, j0, a - 1, sgn, -1),
-                self._end_depth(cells, front, j0, b, sgn, +1))
+                self._end_depth(cells, front, j0, a - 1, sgn, -1, extra),
+                self._end_depth(cells, front, j0, b, sgn, +1, extra))
             # The ends to a fraction of a cell (range noise blocks a cell or two in front of
             # each face), within ``max_face_shift_m`` of the cell edges.
             xa, xb = a * o.cell_m - o.behind_m, b * o.cell_m - o.behind_m
             if math.isfinite(x0):
-                xa -= min(max(xa - x0, 0.0), o.max_face_shift_m)
+                xa -= min(max(xa - x0, 0.0), shift_max)
             if math.isfinite(x1):
-                xb += min(max(x1 - xb, 0.0), o.max_face_shift_m)
+                xb += min(max(x1 - xb, 0.0), shift_max)
             length = xb - xa
-            depth = min(d0, d1)
-            if length < min_length_m or depth < o.min_depth_m:
+            # The floor in front of the run is free out to ``max_depth_m``: neighbours that
+            # reach less far (short boxes, cars seen only at their fronts through a narrow
+            # gap) do not make the slot shallower than a standard one. Where no kerb wall
+            # stands, the objects are parked against the kerb line (their kerb-side faces
+            # hidden): the slot is as deep as they reach.
+            depth = min(f0, f1) if virtual is not None else min(d0, d1)
+            nominal = depth < o.nominal_depth_m
+            if nominal:
+                depth = o.nominal_depth_m
+            if length + tolerance < min_length_m or depth < o.min_depth_m:
                 continue
             slot = self._slot(cells, side, sgn, k, a, b, depth, length, stamp_ns,
-                              ((xa, y0), (xb, y1)))
+                              ((xa, y0), (xb, y1)), kerb_y=kerb_y, fixed_depth=nominal)
             slots.append(replace(slot, front_m=max(f0, f1, depth)))
         return slots
 
-    def _aligned(self, k: int, t0: int, t1: int) -> tuple[_Cells, NDArray[np.float32],
-                                                          NDArray[np.float32]]:
+    def _aligned(self, k: int, t0: int, t1: int, track: bool = True
+                 ) -> tuple[_Cells, NDArray[np.float32], NDArray[np.float32]]:
         """Hits, y sums and x sums of lateral offsets ``t0 .. t1 - 1`` from the local kerb
         line of every column (zero off the grid); the kerb line is the densest of the bins
         within ``kerb_track_cells`` of ``k`` over ``kerb_track_m`` of row about the column
-        (the nearest such column's where the kerb is hidden or unseen)."""
+        (the nearest such column's where the kerb is hidden or unseen); ``track`` False: the
+        straight line ``k``."""
         o = self.options
-        r = o.kerb_track_cells
+        r = o.kerb_track_cells if track else 0
         lo, hi = max(k - r, 0), min(k + r + 1, self._ny)
         near = self._hits[:, lo:hi].astype(np.int64)
         w = max(1, round(o.kerb_track_m / (2 * o.cell_m)))
@@ -348,7 +492,7 @@ class ScanGapsDetector:
         return h, y, x
 
     def _end_depth(self, cells: tuple[_Cells, NDArray[np.float32], NDArray[np.float32]],
-                   front: _Cells, j0: int, i: int, sgn: int, step: int
+                   front: _Cells, j0: int, i: int, sgn: int, step: int, extra: int = 0
                    ) -> tuple[float, float, float, float]:
         """(depth offered, reach towards the aisle, row-frame y of the face that sets the
         depth, row-frame x of the face towards the run or NaN) of the obstacle bounding a
@@ -389,21 +533,35 @@ class ScanGapsDetector:
         hits = all_hits[cols][:, [j0 + j for j in js]]
         ysum = all_ysum[cols][:, [j0 + j for j in js]]
         face_y = float(ysum.sum() / max(float(hits.sum()), 1.0))
-        # The face along the row: the mean hit position in the two columns next to the run
-        # (4 cm: a separator's other face, 5 cm behind, stays out), over the obstacle's side
+        # The face along the row: the mean hit position in the columns next to the run
+        # (a separator's other face, 5 cm behind, stays out), over the obstacle's side
         # face (not its end face, seen from the aisle).
         far_j = int(occ.max() if towards_aisle else occ.min())
-        rows = [j0 + int(j) for j in occ if abs(int(j) - far_j) >= 3]
-        m = min(2, n_cols)
-        near_cols = slice(lo, lo + m) if step > 0 else slice(hi - m, hi)
-        sh = all_hits[near_cols][:, rows]
-        face_x = (float(all_xsum[near_cols][:, rows].sum() / float(sh.sum()))
-                  if rows and sh.sum() > 0 else math.nan)
+        # The end face's hits spread as far behind its densest row as in front of it.
+        inward_j = -1 if towards_aisle else 1
+        cand = [far_j + inward_j * d for d in range(round(o.max_face_spread_m / o.cell_m) + 1)
+                if 0 <= far_j + inward_j * d < n]
+        end_peak = max(cand, key=lambda j: int(profile[j]))
+        clear = 2 * abs(end_peak - far_j) + 3
+        rows = [j0 + int(j) for j in occ if abs(int(j) - far_j) >= clear]
+        # Range noise spreads the face's hits over a few columns: the columns next to the
+        # run, as many as the measured noise spreads them (``extra`` beyond two).
+        face_x = math.nan
+        m = min(2 + extra, n_cols)
+        if rows and m > 0:
+            near_cols = slice(lo, lo + m) if step > 0 else slice(hi - m, hi)
+            sh = all_hits[near_cols][:, rows]
+            if sh.sum() > 0:
+                face_x = float(all_xsum[near_cols][:, rows].sum() / float(sh.sum()))
         return (far if use_far else near), far, face_y, face_x
 
     def _slot(self, cells: tuple[_Cells, NDArray[np.float32], NDArray[np.float32]],
               side: Side, sgn: int, k: int, a: int, b: int, depth: float, length: float,
-              stamp_ns: int, faces: tuple[tuple[float, float], ...] = ()) -> DetectedSlot:
+              stamp_ns: int, faces: tuple[tuple[float, float], ...] = (),
+              kerb_y: float | None = None, fixed_depth: bool = False) -> DetectedSlot:
+        """The slot record of run [a, b): centred between ``faces``, its depth out from the
+        kerb line fitted through the kerb hits of the run (or the straight line at row-frame
+        ``kerb_y`` where there is no kerb wall); ``fixed_depth`` keeps ``depth`` as given."""
         o = self.options
         # Line fit of the kerb hits inside the run: lateral = c0 + c1 * x.
         band = max(1, round(o.kerb_band_m / o.cell_m))
@@ -413,16 +571,19 @@ class ScanGapsDetector:
         x = (a + ii + 0.5) * o.cell_m - o.behind_m
         w = sub[ii, jj].astype(np.float64)
         y = ysub[ii, jj].astype(np.float64) / w
-        if x.size >= 3 and np.ptp(x) > 0.2:
+        if kerb_y is not None:
+            c1, c0 = 0.0, kerb_y
+        elif x.size >= 3 and np.ptp(x) > 0.2:
             c1, c0 = np.polyfit(x, y, 1, w=np.sqrt(w))
         else:
             c1, c0 = 0.0, float(np.average(y, weights=w)) if y.size else 0.0
-        resid = float(np.sqrt(np.average((y - (c0 + c1 * x)) ** 2, weights=w))) if x.size else 0.0
+        resid = (float(np.sqrt(np.average((y - (c0 + c1 * x)) ** 2, weights=w)))
+                 if x.size and kerb_y is None else o.cell_m)
         xc = ((a + b) / 2.0) * o.cell_m - o.behind_m
         if faces:
             xc = (faces[0][0] + faces[1][0]) / 2.0
         kerb_y = c0 + c1 * xc  # mean lateral position of the kerb-face hits
-        if faces:
+        if faces and not fixed_depth:
             # The depth from the faces' mean hit positions and the kerb line (cell counts
             # read it up to a cell too deep), if it agrees with the cell count.
             fine = min(abs(fy - (c0 + c1 * fx)) for fx, fy in faces)
@@ -436,50 +597,3 @@ class ScanGapsDetector:
                  resid / max(length, 0.1))
         return DetectedSlot(Pose2D.from_array(centre), length, depth, side, stamp_ns,
                             sigma=sigma, detector=self.name)
-
-
-def _blocked(front_hits: NDArray[np.integer[Any]], kerb_hits: NDArray[np.integer[Any]],
-             min_fraction: float, min_hits: int = 8) -> NDArray[np.bool_]:
-    """Columns whose hits in front of the kerb are at least ``min_fraction`` of their hits in
-    front and on the kerb (range noise, a wall hit a few sigma off the kerb line, is a small
-    fraction at any scan rate; an obstacle hides the kerb) or at least ``min_hits`` (an
-    obstacle's edge column seen from close by, with the kerb beside it in view), less lone
-    hits (one hit in a column whose neighbours have none)."""
-    front = np.asarray(front_hits, dtype=np.int64)
-    hit = front > 0
-    near = np.zeros_like(hit)
-    near[1:] |= hit[:-1]
-    near[:-1] |= hit[1:]
-    dense = front >= min_fraction * (front + np.asarray(kerb_hits, dtype=np.int64))
-    return np.asarray(hit & ((front > 1) | near) & (dense | (front >= min_hits)), dtype=bool)
-
-
-def _body(profile: NDArray[np.integer[Any]], gap: int) -> NDArray[np.int64]:
-    """``profile`` (hits per lateral cell) kept only in the group of hit cells, joined across
-    gaps of at most ``gap`` empty cells, that holds the most hits (the obstacle itself)."""
-    prof = np.asarray(profile, dtype=np.int64)
-    groups = _runs(_bridge(prof > 0, gap))
-    out = np.zeros_like(prof)
-    if groups:
-        a, b = max(groups, key=lambda g: int(prof[g[0]:g[1]].sum()))
-        out[a:b] = prof[a:b]
-    return out
-
-
-def _runs(mask: NDArray[np.bool_]) -> list[tuple[int, int]]:
-    """Half-open index ranges [a, b) where ``mask`` is true."""
-    d = np.diff(np.concatenate([[0], mask.astype(np.int8), [0]]))
-    starts, ends = np.flatnonzero(d == 1), np.flatnonzero(d == -1)
-    return list(zip(starts.tolist(), ends.tolist(), strict=True))
-
-
-def _bridge(mask: NDArray[np.bool_], gap: int) -> NDArray[np.bool_]:
-    """Fill false gaps of at most ``gap`` cells between true cells."""
-    out = mask.copy()
-    if gap <= 0:
-        return out
-    runs = _runs(~mask)
-    for a, b in runs:
-        if a > 0 and b < mask.size and b - a <= gap:
-            out[a:b] = True
-    return out

@@ -1,6 +1,7 @@
 """A parking slot given by hand, ``x,y,yaw,length,depth`` (map frame; yaw along the row in
 the driving direction): parsed and checked against a scene, shared by ``ackernav park`` /
-``unpark --slot`` and the ROS 2 node's /park requests."""
+``unpark --slot`` and the ROS 2 node's /park requests. A given slot must be free and hold the
+robot: anything else is refused before the robot moves."""
 
 from __future__ import annotations
 
@@ -10,6 +11,7 @@ from typing import TYPE_CHECKING
 from ackernav.errors import ConfigError
 
 if TYPE_CHECKING:
+    from ackernav.geometry.footprint import Footprint
     from ackernav.world.model import World
 
 __all__ = ["SlotSpec", "check_slot_geometry", "parse_slot"]
@@ -35,20 +37,29 @@ def parse_slot(text: str, what: str = "--slot") -> SlotSpec:
     return vals[0], vals[1], vals[2], vals[3], vals[4]
 
 
-def check_slot_geometry(world: World, slot: SlotSpec, what: str = "--slot") -> None:
-    """A given slot must overlap no wall, kerb or separator of ``world`` (parked cars and
-    boxes standing in it make it occupied, not invalid); ConfigError otherwise."""
+def check_slot_geometry(world: World, slot: SlotSpec, what: str = "--slot",
+                        footprint: Footprint | None = None) -> None:
+    """A given slot must overlap no obstacle of ``world`` (wall, kerb, separator, parked
+    car, box, tree or pillar: the robot would drive into it) and, with ``footprint``, hold
+    the robot (at least its length along the row and its width across); ConfigError
+    otherwise, before anything moves."""
     from shapely.geometry import Polygon
 
     x, y, yaw, length, depth = slot
+    if footprint is not None and (length < footprint.length_m or depth < footprint.width_m):
+        raise ConfigError(f"{what}: the slot {length:.2f} x {depth:.2f} m is smaller than the "
+                          f"robot ({footprint.length_m:.3f} x {footprint.width_m:.3f} m); "
+                          "give length >= the robot's length and depth >= its width")
     c, s = math.cos(yaw), math.sin(yaw)
     corners = [(x + c * u - s * v, y + s * u + c * v)
                for u, v in ((-length / 2, -depth / 2), (length / 2, -depth / 2),
                             (length / 2, depth / 2), (-length / 2, depth / 2))]
     poly = Polygon(corners)
-    for ob in world.obstacles:
-        if ob.is_circle or ob.kind in ("parked", "box"):
-            continue
-        if ob.geometry.intersection(poly).area > 1e-6:
+    for k in world.obstacles_near(poly):
+        ob = world.obstacles[k]
+        overlaps = (ob.distance(poly) < -1e-6 if ob.is_circle
+                    else ob.geometry.intersection(poly).area > 1e-6)
+        if overlaps:
             raise ConfigError(f"{what}: the slot {length:.2f} x {depth:.2f} m at ({x:.2f}, "
-                              f"{y:.2f}) overlaps {ob.kind} {ob.name!r} of {world.name}")
+                              f"{y:.2f}) overlaps {ob.kind} {ob.name!r} of {world.name}; "
+                              "give a free slot")

@@ -27,9 +27,9 @@ __all__ = ["SegmentTracker", "TrackerOptions", "steer_curvature"]
 class TrackerOptions:
     """Speeds and gains of the parking tracker."""
 
-    speed_mps: float = opt(0.3, gt=0.0, le=1.5)
+    speed_mps: float = opt(0.6, gt=0.0, le=1.5)
     min_speed_mps: float = opt(0.04, gt=0.0, le=0.5)
-    decel_mps2: float = opt(0.4, gt=0.0, le=5.0)
+    decel_mps2: float = opt(0.6, gt=0.0, le=5.0)
     k_heading: float = opt(2.5, ge=0.0, le=50.0)
     k_lateral: float = opt(3.0, ge=0.0, le=100.0)
     preview_s: float = opt(0.25, ge=0.0, le=2.0)
@@ -112,6 +112,17 @@ class SegmentTracker:
         lateral = -s * dx + c * dy
         heading = float(wrap_angle(pose[2] - p[i, 2]))
         return i, float(self._s[i]) + along * self.direction, lateral, heading
+
+    def driven_back(self, pose: NDArray[np.float64], back_m: float
+                    ) -> NDArray[np.float64] | None:
+        """The segment's poses from the one nearest ``pose`` back ``back_m`` along what was
+        driven, in the order to drive them back (None if less than two poses)."""
+        if self._poses.shape[0] < 2:
+            return None
+        i, _, _, _ = self._nearest(np.asarray(pose, dtype=float))
+        j = int(np.searchsorted(self._s, float(self._s[i]) - back_m))
+        seg = self._poses[j:i + 1][::-1]
+        return seg.copy() if len(seg) >= 2 else None
 
     def remaining_m(self, pose: NDArray[np.float64]) -> float:
         """Along-track distance left to the segment's end."""
