@@ -219,3 +219,43 @@ def test_classes_in_order_of_precedence_and_the_completed_ones() -> None:
                                "partly_outside", "very_close", "slightly_deviated", "correct")
     assert OUTCOME_CLASSES[4:] == COMPLETED_CLASSES
     assert outcome.OutcomeBounds is OutcomeBounds   # re-exported, not a copy
+
+
+def _bay_pose(world_name: str, bay: str, across: float, along: float, head_deg: float,
+              nose_in: bool = True) -> tuple[Pose2D, object]:
+    """base_link pose whose footprint centre is ``across`` / ``along`` the bay's axis from
+    its centre (slot frame x / y), heading ``head_deg`` off the axis, nose-in or tail-in."""
+    world = load_world(world_name)
+    slot = next(s for s in world.slots if s.name == bay)
+    c, s = math.cos(slot.pose.yaw), math.sin(slot.pose.yaw)
+    cx, cy = slot.pose.x + c * across - s * along, slot.pose.y + s * across + c * along
+    yaw = slot.pose.yaw + (-math.pi / 2 if nose_in else math.pi / 2) + math.radians(head_deg)
+    off = FP.center_offset_m
+    return Pose2D(cx - off * math.cos(yaw), cy - off * math.sin(yaw), yaw), world
+
+
+@pytest.mark.parametrize("scene", ["perpendicular_bays", "angled_bays_60", "angled_bays_45"])
+@pytest.mark.parametrize("nose_in", [True, False])
+def test_bay_classes(scene: str, nose_in: bool) -> None:
+    expected_type = "perpendicular" if scene == "perpendicular_bays" else "angled"
+    # Centred across the bay, its mouth-side end 0.05 m inside the mouth, 4 deg off.
+    along = 1.6 / 2 - FP.length_m / 2 - 0.05
+    pose, world = _bay_pose(scene, "bay_4", 0.06, along, 4.0, nose_in)
+    out = classify(world, FP, pose, [], True)
+    assert (out.outcome, out.slot, out.bay_type) == ("correct", "bay_4", expected_type)
+    assert out.lateral_offset_m == pytest.approx(0.06, abs=1e-9)
+    assert out.longitudinal_offset_m == pytest.approx(along, abs=1e-9)
+    assert out.heading_error_deg == pytest.approx(4.0, abs=1e-9)
+    assert 0.0 < out.mouth_gap_m <= 0.10
+    # Heading 6 deg off the axis, or 0.12 m across, or too deep (0.2 m inside the mouth).
+    for args in ((0.0, along, 6.0), (0.12, along, 0.0), (0.0, along - 0.15, 0.0)):
+        pose, _ = _bay_pose(scene, "bay_4", *args, nose_in=nose_in)
+        assert classify(world, FP, pose, [], True).outcome == "slightly_deviated", args
+    # Sticking out of the mouth.
+    pose, _ = _bay_pose(scene, "bay_4", 0.0, along + 0.1, 0.0, nose_in)
+    assert classify(world, FP, pose, [], True).outcome == "partly_outside"
+
+
+def test_parallel_slots_keep_their_type() -> None:
+    out = _classify(_base_pose("right_1", 0.0, 0.0, 0.0))
+    assert out.bay_type == "parallel" and math.isnan(out.mouth_gap_m)

@@ -73,3 +73,31 @@ def test_aligned_cells_match_fancy_indexing() -> None:
     np.testing.assert_array_equal(h, np.where(inside, hits[rows, cc], 0))
     np.testing.assert_array_equal(y, np.where(inside, ys[rows, cc], 0.0))
     np.testing.assert_array_equal(x, np.where(inside, xs[rows, cc], 0.0))
+
+
+def test_accumulate_passes_matches_a_plain_reference() -> None:
+    from ackernav.parking._kernels import accumulate_passes
+
+    rng = np.random.default_rng(3)
+    nx, ny, cell, x0, y0 = 60, 50, 0.1, -1.0, -2.5
+    lx, ly = 1.5, 0.05
+    ang = rng.uniform(-np.pi, np.pi, 200)
+    r = rng.uniform(0.1, 3.0, 200)
+    ex, ey = lx + r * np.cos(ang), ly + r * np.sin(ang)
+    got = np.zeros((nx, ny), np.uint16)
+    accumulate_passes(got, lx, ly, ex, ey, x0, y0, cell, 2)
+    ref = np.zeros((nx, ny), np.uint16)
+    jl = int(np.floor((ly - y0) / cell))
+    for k in range(200):
+        je = int(np.floor((ey[k] - y0) / cell))
+        if je == jl:
+            continue
+        step = 1 if je > jl else -1
+        for j in range(jl + step, je - 2 * step + step, step):
+            yc = y0 + (j + 0.5) * cell
+            x = lx + (ex[k] - lx) * (yc - ly) / (ey[k] - ly)
+            i = int(np.floor((x - x0) / cell))
+            if 0 <= i < nx and 0 <= j < ny:
+                ref[i, j] += 1
+    np.testing.assert_array_equal(got, ref)
+    assert got.sum() > 0

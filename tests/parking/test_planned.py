@@ -259,3 +259,30 @@ def test_a_held_move_is_given_up_and_replanned_then_aborted() -> None:
         assert man.stalls == o.max_stalls + 1
         assert "held still" in man.reason
     assert man.tick(t, np.zeros(3), STILL, ()) == SteerCommand(0.0, 0.0)
+
+
+def test_the_shortest_slot_comes_from_the_gear_budget() -> None:
+    from dataclasses import replace
+
+    from ackernav.parking.planned import PlannedOptions
+
+    base = PlannedOptions()
+    lengths = [PlannedManoeuvre(PROFILE, replace(base, limit_reserve_gear_changes=r))
+               .shortest_slot_m(1.0) for r in (1, 2, 3)]
+    # More gear changes kept for corrections: a longer slot needed; all longer than the
+    # robot and the sweep's measured limit (1.45 m parked 5/5) is within reach.
+    assert PROFILE.footprint.length_m < lengths[0] < lengths[1] < lengths[2] < 1.5
+    assert 1.38 < lengths[1] < 1.45
+
+
+def test_a_held_move_resumes_mid_move() -> None:
+    from ackernav.parking.moves import Move, arc_poses
+    from ackernav.parking.planned import _resume
+
+    a = Move(-1, arc_poses(np.zeros(3), -1, 0.5, 100, 0.01), (0.3,))
+    b = Move(1, arc_poses(a.poses[-1], 1, -0.5, 50, 0.01), (-0.3,))
+    queue = _resume(a.poses[40] + np.array([0.0, 0.003, 0.0]), [a, b], 0.2)
+    assert len(queue) == 2 and queue[0].direction == -1 and queue[1] is b
+    np.testing.assert_allclose(queue[0].poses[0], a.poses[40])
+    assert _resume(a.poses[-1], [a, b], 0.2)[0] is b          # at a cusp: the next move
+    assert _resume(np.array([5.0, 5.0, 0.0]), [a, b], 0.2) == []

@@ -45,3 +45,22 @@ def test_slot_geometry() -> None:
     check_slot_geometry(world, (8.0, 4.3, 0.0, 2.0, 1.0))   # open aisle
     with pytest.raises(ConfigError, match="overlaps wall 'perimeter_west' of public_parking"):
         check_slot_geometry(world, (1.0, 2.0, 0.0, 2.0, 1.0))
+
+
+def test_a_given_slot_must_be_free_and_hold_the_robot() -> None:
+    from ackernav.robot.profile import load_profile
+
+    fp = load_profile("hunter2").footprint
+    world = load_world("public_parking_first_occupied")
+    taken = next(s for s in world.slots if s.name == "right_0")
+    with pytest.raises(ConfigError, match=r"overlaps parked 'right_0_car' .*give a free slot"):
+        check_slot_geometry(world, (taken.pose.x, taken.pose.y, taken.pose.yaw,
+                                    taken.length_m, taken.depth_m), footprint=fp)
+    free = next(s for s in world.slots if s.name == "right_1")
+    spec = (free.pose.x, free.pose.y, free.pose.yaw, free.length_m, free.depth_m)
+    check_slot_geometry(world, spec, footprint=fp)
+    with pytest.raises(ConfigError, match=r"^--slot: the slot 0.90 x 1.00 m is smaller than "
+                                          r"the robot \(0.980 x 0.745 m\)"):
+        check_slot_geometry(world, (*spec[:3], 0.9, 1.0), footprint=fp)
+    with pytest.raises(ConfigError, match="smaller than the robot"):
+        check_slot_geometry(world, (*spec[:3], 2.0, 0.7), footprint=fp)

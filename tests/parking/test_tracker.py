@@ -108,3 +108,16 @@ def test_initial_steer_speed_profile_and_stop() -> None:
     sharp = arc_poses(np.zeros(3), 1, 3.0, 50, 0.01)
     tr.set_segment(sharp, 1)
     assert tr.initial_steer() == pytest.approx(PROFILE.effective_max_central_steer_rad)
+
+
+def test_driven_back_retraces_what_was_driven() -> None:
+    tr = SegmentTracker(PROFILE)
+    tr.set_segment(REVERSE_ARC, -1)
+    here = REVERSE_ARC[100]
+    tr._index = 95
+    back = tr.driven_back(here, 0.3)
+    assert back is not None
+    np.testing.assert_allclose(back[0], here)
+    np.testing.assert_allclose(back[-1], REVERSE_ARC[70], atol=1e-9)   # 0.3 m back, 1 cm steps
+    tr.set_segment(REVERSE_ARC, -1)
+    assert tr.driven_back(REVERSE_ARC[0], 0.3) is None                  # nothing driven yet

@@ -7,6 +7,13 @@ parkable free slot existed and none was reported: a success), ``not_detected``, 
 from the footprint centre to the slot centre in the slot frame (x along the row, +y towards
 the aisle). The heading error is taken modulo pi: a robot parked facing either way along the
 row is aligned.
+
+A slot deeper than it is long is a *bay* (perpendicular or angled, :func:`bay_type`): the
+robot parks along its axis (the slot frame's y, kerb to mouth), nose-in or tail-in. Its
+offsets are taken in the same slot frame (lateral across the bay, along x; longitudinal
+along the axis, along y), its heading error from the axis, and ``correct`` needs the heading
+within ``bay_heading_deg``, the lateral offset within ``bay_lateral_m``, the footprint
+inside the bay and its mouth-side end within ``bay_mouth_m`` of the mouth.
 """
 
 from __future__ import annotations
@@ -21,8 +28,13 @@ from ackernav.geometry.se2 import Pose2D, relative
 from ackernav.parking.outcome import OutcomeBounds
 from ackernav.world.model import Slot, World
 
-__all__ = ["COMPLETED_CLASSES", "OUTCOME_CLASSES", "SUCCESS_CLASSES", "ContactRecord",
-           "ParkingOutcome", "class_counts", "classify", "contact_side", "slot_offsets"]
+__all__ = ["BAY_TYPES", "COMPLETED_CLASSES", "OUTCOME_CLASSES", "SUCCESS_CLASSES",
+           "ContactRecord", "ParkingOutcome", "bay_type", "class_counts", "classify",
+           "contact_side", "slot_offsets"]
+
+#: The kinds of slot: along the row, at right angles to it, at an angle to it.
+BAY_TYPES = ("parallel", "perpendicular", "angled")
+_PERPENDICULAR_TOLERANCE_DEG = 10.0   # a bay within this of square to its row
 
 OUTCOME_CLASSES = ("contact", "none_found_ok", "not_detected", "aborted", "partly_outside",
                    "very_close", "slightly_deviated", "correct")
@@ -53,6 +65,8 @@ class ParkingOutcome:
     longitudinal_offset_m: float
     min_clearance_m: float
     contact_side: str | None = None
+    bay_type: str = "parallel"
+    mouth_gap_m: float = math.nan   # bays: the footprint's mouth-side end to the mouth
 
     @property
     def completed(self) -> bool:
@@ -69,11 +83,32 @@ def contact_side(kind: str) -> str:
     return "front"
 
 
-def slot_offsets(slot: Slot, footprint: Footprint, pose: Pose2D) -> tuple[float, float, float]:
-    """(longitudinal m, lateral m, heading error deg mod 180) of the footprint centre."""
+def bay_type(world: World, slot: Slot) -> str:
+    """``parallel`` (the slot is at least as long along the row as it is deep),
+    ``perpendicular`` (deeper than long, square to its row within 10 deg) or ``angled``.
+    The row's direction is the line through its slots' centres (a one-slot row: square)."""
+    if slot.length_m >= slot.depth_m:
+        return "parallel"
+    row = next((r for r in world.parking_rows if slot in r.slots), None)
+    if row is None or len(row.slots) < 2:
+        return "perpendicular"
+    a, b = row.slots[0].pose, row.slots[-1].pose
+    row_yaw = math.atan2(b.y - a.y, b.x - a.x)
+    off = abs((slot.pose.yaw - row_yaw + math.pi / 2) % math.pi - math.pi / 2)
+    return "perpendicular" if math.degrees(off) <= _PERPENDICULAR_TOLERANCE_DEG else "angled"
+
+
+def slot_offsets(slot: Slot, footprint: Footprint, pose: Pose2D,
+                 bay: bool = False) -> tuple[float, float, float]:
+    """(longitudinal m, lateral m, heading error deg mod 180) of the footprint centre: in
+    a parallel slot along and across the row; in a bay (``bay``) along its axis (slot y)
+    and across it (slot x), the heading from the axis."""
     centre = footprint.center_at(pose.as_array())
     rel = relative(slot.pose.as_array(), centre)
-    err = (float(rel[2]) + math.pi / 2) % math.pi - math.pi / 2
+    axis = math.pi / 2 if bay else 0.0
+    err = (float(rel[2]) - axis + math.pi / 2) % math.pi - math.pi / 2
+    if bay:
+        return float(rel[1]), float(rel[0]), math.degrees(err)
     return float(rel[0]), float(rel[1]), math.degrees(err)
 
 
@@ -94,11 +129,20 @@ def classify(world: World, footprint: Footprint, final_pose: Pose2D,
     poly = footprint.polygon_at(final_pose.as_array())
     clearance = min((ob.distance(poly) for ob in world.obstacles), default=math.inf)
     nan = math.nan
+    kind = "parallel" if slot is None else bay_type(world, slot)
+    bay = kind != "parallel"
     lon, lat, head = (nan, nan, nan) if slot is None else slot_offsets(slot, footprint,
-                                                                      final_pose)
+                                                                      final_pose, bay)
+    mouth = nan
+    if slot is not None and bay:
+        # How far the footprint's mouth-side end stays inside the mouth (slot frame y).
+        ys = [relative(slot.pose.as_array(), [x, y, 0.0])[1]
+              for x, y in list(poly.exterior.coords)[:-1]]
+        mouth = slot.depth_m / 2 - max(ys)
 
     def out(cls: OutcomeClass, side: str | None = None) -> ParkingOutcome:
-        return ParkingOutcome(cls, slot.name if slot else None, head, lat, lon, clearance, side)
+        return ParkingOutcome(cls, slot.name if slot else None, head, lat, lon, clearance,
+                              side, kind, mouth)
 
     if contacts:
         return out("contact", contact_side(contacts[0].kind))
@@ -112,6 +156,11 @@ def classify(world: World, footprint: Footprint, final_pose: Pose2D,
         return out("partly_outside")
     if clearance < b.very_close_m:
         return out("very_close")
+    if bay:
+        if (abs(head) <= b.bay_heading_deg and abs(lat) <= b.bay_lateral_m
+                and mouth <= b.bay_mouth_m):
+            return out("correct")
+        return out("slightly_deviated")
     if (abs(head) <= b.correct_heading_deg and abs(lat) <= b.correct_lateral_m
             and abs(lon) <= b.correct_longitudinal_m):
         return out("correct")

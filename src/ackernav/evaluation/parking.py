@@ -95,6 +95,8 @@ def run_parking(req: ParkingRequest, out_dir: Path | None = None, *, gif: bool =
                     "map_source": "exact",
                     "time_s": ((result.time_s - mission.t_handover)
                                if mission.chosen is not None else None),
+                    "manoeuvre_time_s": ((result.time_s - mission.t_handover)
+                                         if mission.chosen is not None else None),
                     "sim_time_s": result.time_s, "end_reason": result.end_reason,
                     "wall_s": result.wall_s,
                     "realtime_factor": (result.time_s / result.wall_s if result.wall_s > 0
@@ -134,6 +136,8 @@ def judge_parking(req: ParkingRequest, mission: ParkMission, log: TruthLog,
         "slot": outcome.slot,
         "slot_free": bool(true_slot is not None and true_slot.free),
         "parkable_free_slots": [s.name for s in parkable],
+        "bay_type": outcome.bay_type,
+        "mouth_gap_m": None if math.isnan(outcome.mouth_gap_m) else outcome.mouth_gap_m,
         "heading_error_deg": outcome.heading_error_deg,
         "lateral_offset_m": outcome.lateral_offset_m,
         "longitudinal_offset_m": outcome.longitudinal_offset_m,

@@ -475,6 +475,8 @@ def park_on_robot(robot: Robot, grid: OccupancyGrid, task: ParkingTask, *,
                             and rep["estimated_within_correct_bounds"]),
         "failure_reason": reason,
         "time_s": (result.time_s - mission.t_handover) if mission.chosen is not None else None,
+        "manoeuvre_time_s": ((result.time_s - mission.t_handover)
+                             if mission.chosen is not None else None),
         "mission_time_s": result.time_s, "ticks": result.ticks,
         "odometry_distance_m": result.odometry_distance_m, "wall_s": result.wall_s,
     }

@@ -12,9 +12,14 @@ __all__ = ["OutcomeBounds"]
 
 @dataclass(frozen=True)
 class OutcomeBounds:
-    """Thresholds of the classes: a ``correct`` parallel park and ``very_close``."""
+    """Thresholds of the classes: a ``correct`` parallel park, a ``correct`` park in a
+    perpendicular or angled bay (heading along the bay axis, centred across the bay, its
+    mouth-side end in line with the mouth), and ``very_close``."""
 
     correct_heading_deg: float = opt(3.0, gt=0.0, le=90.0)
     correct_lateral_m: float = opt(0.05, gt=0.0, le=1.0)
     correct_longitudinal_m: float = opt(0.10, gt=0.0, le=2.0)
     very_close_m: float = opt(0.03, ge=0.0, le=1.0)
+    bay_heading_deg: float = opt(5.0, gt=0.0, le=90.0)
+    bay_lateral_m: float = opt(0.10, gt=0.0, le=1.0)
+    bay_mouth_m: float = opt(0.10, ge=0.0, le=2.0)

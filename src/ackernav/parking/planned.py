@@ -35,7 +35,7 @@ from ackernav.parking.detection import DetectedSlot
 from ackernav.parking.manoeuvre import ManoeuvreStatus
 from ackernav.parking.moves import Move, MoveSearchOptions, best_move, reverse_moves, unpark_moves
 from ackernav.parking.region import GridRegion, ParkingRegion, Region
-from ackernav.parking.tracker import SegmentTracker, TrackerOptions
+from ackernav.parking.tracker import SegmentTracker, TrackerOptions, steer_curvature
 from ackernav.robot.interface import LaserScan, Odometry, SteerCommand, Twist
 from ackernav.robot.profile import RobotProfile
 
@@ -67,6 +67,9 @@ class PlannedOptions:
     replan_offset_m: float = opt(0.03, gt=0.0, le=1.0)
     replan_heading_deg: float = opt(2.0, gt=0.0, le=45.0)
     resume_gap_m: float = opt(0.2, gt=0.0, le=2.0)
+    # A fresh approach (straight along the aisle) only from a heading this close to it;
+    # otherwise corrections, every one checked against the free region.
+    reapproach_heading_deg: float = opt(10.0, gt=0.0, le=90.0)
     pocket_tolerance_m: float = opt(0.1, ge=0.0, le=2.0)
     max_slot_jump_m: float = opt(0.3, gt=0.0, le=5.0)
     # At a cusp the robot stands and re-steers: at least ``steer_settle_min_s`` (the
@@ -74,7 +77,14 @@ class PlannedOptions:
     # the tracker's ``steer_ready_rad`` of the move's first angle.
     steer_settle_s: float = opt(1.2, ge=0.0, le=5.0)
     steer_settle_min_s: float = opt(0.2, ge=0.0, le=5.0)
-    approach_speed_mps: float = opt(0.6, gt=0.0, le=1.5)
+    approach_speed_mps: float = opt(0.8, gt=0.0, le=1.5)
+    # Also try staging on the plan's own lane (the lane change driven forwards on the
+    # approach): a shorter path, but the approach's tracking error at the staging pose
+    # carries into the parking moves; off by default.
+    plan_lane_approach: bool = False
+    approach_steer_fraction: float = opt(0.4, gt=0.0, le=1.0)
+    min_approach_m: float = opt(0.3, gt=0.0, le=10.0)
+    approach_straight_m: float = opt(0.8, ge=0.0, le=10.0)
     intrusion_points: int = opt(4, ge=1, le=1000)
     intrusion_margin_m: float = opt(0.1, ge=0.0, le=1.0)
     unconfirmed_margin_m: float = opt(0.25, ge=0.0, le=1.0)
@@ -116,6 +126,7 @@ class PlannedManoeuvre:
         self._retreat: Move | None = None
         self._phase = "idle"
         self._lane_y: float | None = None
+        self._plan_lane: float | None = None
         self._confirmed = False
         self._approach_move: Move | None = None
         self._approaching = False
@@ -273,10 +284,13 @@ class PlannedManoeuvre:
         return float(c[0]), float(c[1]), math.degrees(float(wrap_angle(c[2])))
 
     # Planning ------------------------------------------------------------------------
-    def _replan(self, pose: NDArray[np.float64], approach: bool) -> bool:
+    def _replan(self, pose: NDArray[np.float64], approach: bool, under_way: bool = False
+                ) -> bool:
         """Plan the parking moves again from ``pose``. ``approach``: drive (along the robot's
         own lane) to the plan's staging pose first; otherwise resume at the planned move that
-        starts nearest the robot (none if it is further than ``resume_gap_m``)."""
+        starts nearest the robot (none if it is further than ``resume_gap_m``).
+        ``under_way``: re-planned while driving an approach (its lane change may already
+        be under way: it may steer up to the tracker's headroom)."""
         here = self.to_canonical(pose)
         if approach:
             # Park from the robot's own lane, so the approach is straight along it.
@@ -286,49 +300,93 @@ class PlannedManoeuvre:
         # Candidates: the tracker's steering headroom first, full lock after; leaving the
         # slot forwards first or backwards first (parking then ends forwards). The first
         # that keeps ``reserve_gear_changes`` for corrections wins, else the fewest gears.
-        options: list[tuple[int, list[Move], list[Move]]] = []
+        # Candidates: the tracker's steering headroom first, full lock after; leaving the
+        # slot forwards first or backwards first (parking then ends forwards); from the
+        # approach, the staging pose on the robot's own lane (a straight approach) or on
+        # the plan's own (the lane change is driven forwards, the reverse path is shorter),
+        # where the approach stays gentle. Of those keeping ``reserve_gear_changes`` for
+        # corrections, the headroom ones first, then by rank; else the fewest gears.
+        options: list[tuple[int, bool, float, list[Move], list[Move], float | None]] = []
+        lanes = (self._lane_y, None) if approach and o.plan_lane_approach else (
+            (self._lane_y,) if approach else (self._plan_lane,))
         for fraction in dict.fromkeys((o.steer_fraction, o.tight_steer_fraction)):
             for first in (1, -1):
-                park = self._park_moves(fraction * self._kappa_max, first)
-                if park is None:
-                    continue
-                if approach:
-                    queue = [self._approach(here, park[0].poses[0]), *park]
-                else:
-                    queue = _resume(here, park, o.resume_gap_m)
-                options.append((_gear_changes(queue, self._last_dir), park, queue))
+                for lane in dict.fromkeys(lanes):
+                    park = self._park_moves(fraction * self._kappa_max, first, lane)
+                    if park is None:
+                        continue
+                    if approach:
+                        staging = park[0].poses[0]
+                        if abs(staging[0] - here[0]) < o.min_approach_m:
+                            # Standing at the staging pose already (or too close to
+                            # change lanes on the way): park from here, or not at all.
+                            if _pose_gap(here, staging) > o.resume_gap_m:
+                                continue
+                            queue = list(park)
+                        else:
+                            lead = self._approach(here, staging)
+                            if not self._gentle(lead, under_way or lane is not None):
+                                continue
+                            queue = [lead, *park]
+                    else:
+                        queue = _resume(here, park, o.resume_gap_m)
+                        if not queue:
+                            continue   # this plan does not pass near the robot
+                    # From the approach the shortest path wins; resuming, the plan that
+                    # passes nearest the robot.
+                    rank = (sum(m.length_m for m in queue) if approach
+                            else _pose_gap(here, queue[0].poses[0]))
+                    options.append((_gear_changes(queue, self._last_dir),
+                                    fraction != o.steer_fraction, rank, park, queue, lane))
         fits = [c for c in options if c[0] <= budget]
         if not fits:
+            if not approach:
+                self._queue = []   # off every plan: corrections (or a fresh approach)
             return False
         roomy = [c for c in fits if c[0] <= budget - o.reserve_gear_changes]
-        _, park, queue = roomy[0] if roomy else min(fits, key=lambda c: c[0])
+        best = (min(roomy, key=lambda c: (c[1], c[2])) if roomy
+                else min(fits, key=lambda c: c[0]))
+        _, _, _, park, queue, lane = best
+        if approach:
+            self._plan_lane = lane
         self.plan = park
         self._queue = queue
         if approach:
-            self._approach_move = queue[0]
+            self._approach_move = queue[0] if queue and queue[0] is not park[0] else None
         self.replans += 1
         return True
 
-    def _park_moves(self, kappa: float, first: int) -> list[Move] | None:
+    def _park_moves(self, kappa: float, first: int, lane_y: float | None = None
+                    ) -> list[Move] | None:
         """The parking path (staging pose to target) in the current region at curvature
-        ``kappa``, leaving the slot (backwards in time) first in direction ``first``."""
+        ``kappa``, leaving the slot (backwards in time) first in direction ``first``, to a
+        staging pose on ``lane_y`` if it can (else where the moves leave the slot)."""
         assert self._region is not None
         fp = self.profile.footprint
         moves = None
-        if self._lane_y is not None:
-            moves = unpark_moves(self._region, fp, kappa, lane_y=self._lane_y, first=first)
+        if lane_y is not None:
+            moves = unpark_moves(self._region, fp, kappa, lane_y=lane_y, first=first)
         if moves is None:
             moves = unpark_moves(self._region, fp, kappa, first=first)
         return None if moves is None else reverse_moves(moves)
+
+    def _gentle(self, move: Move, under_way: bool = False) -> bool:
+        """True if ``move`` steers at most ``approach_steer_fraction`` of full lock (the
+        tracker's ``steer_fraction`` when the approach is ``under_way``)."""
+        k = steer_curvature(move.poses, move.direction)
+        o = self.options
+        limit = (o.steer_fraction if under_way else o.approach_steer_fraction) * self._kappa_max
+        return bool(np.all(np.abs(k) <= limit))
 
     def _update_approach(self, pose: NDArray[np.float64]) -> None:
         """While driving to the staging pose: take the newest slot estimate and, if it
         moved, re-plan and continue on the new approach without stopping."""
         if not self._refresh_slot():
             return
-        saved = (self._queue, self.plan, self._lane_y, self._approach_move)
-        if self._replan(pose, approach=True) and self._queue[0].direction == \
-                self.tracker.direction:
+        saved = (self._queue, self.plan, self._lane_y, self._approach_move, self._plan_lane)
+        if self._replan(pose, approach=True, under_way=True) and \
+                self._approach_move is not None and \
+                self._queue[0].direction == self.tracker.direction:
             move = self._queue.pop(0)
             self.tracker.set_segment(self.from_canonical(move.poses), move.direction,
                                      self.options.approach_speed_mps)
@@ -337,7 +395,7 @@ class PlannedManoeuvre:
                       f"{np.round(move.poses[-1], 3)}", file=sys.stderr)
             return
         # Keep driving the old approach; the stop at its end re-plans.
-        self._queue, self.plan, self._lane_y, self._approach_move = saved
+        self._queue, self.plan, self._lane_y, self._approach_move, self._plan_lane = saved
 
     def _in_aisle(self, here: NDArray[np.float64]) -> bool:
         """True if the footprint at canonical ``here`` lies wholly in front of the row."""
@@ -360,11 +418,16 @@ class PlannedManoeuvre:
         return True
 
     def _approach(self, here: NDArray[np.float64], staging: NDArray[np.float64]) -> Move:
-        """Forward (or back) along the aisle to the staging pose with a gentle lane change."""
+        """Forward (or back) along the aisle to the staging pose with a gentle lane change,
+        done ``approach_straight_m`` before the staging pose where there is room (so the
+        tracker has settled on the lane when the parking moves begin)."""
         direction = 1 if staging[0] >= here[0] else -1
         n = max(2, round(abs(staging[0] - here[0]) / 0.01))
         x = np.linspace(here[0], staging[0], n + 1)
-        f = (x - here[0]) / (staging[0] - here[0]) if staging[0] != here[0] else np.ones_like(x)
+        span = staging[0] - here[0]
+        straight = self.options.approach_straight_m
+        change = span - direction * straight if abs(span) > 2.0 * straight else span
+        f = np.clip((x - here[0]) / change, 0.0, 1.0) if change != 0 else np.ones_like(x)
         smooth = f * f * f * (10 - 15 * f + 6 * f * f)
         y = here[1] + (staging[1] - here[1]) * smooth
         yaw = np.arctan2(np.gradient(y), np.gradient(x))
@@ -388,7 +451,8 @@ class PlannedManoeuvre:
             off = _pose_gap(here, self._queue[0].poses[0])
             if changed or off > o.replan_offset_m:
                 self._replan(pose, approach=False)
-        if not self._queue and self._in_aisle(here) and self._reapproaches < 3:
+        if (not self._queue and self._in_aisle(here) and self._reapproaches < 3
+                and abs(float(wrap_angle(here[2]))) <= math.radians(o.reapproach_heading_deg)):
             # Off the plan but still in the aisle: approach the staging pose afresh.
             self._reapproaches += 1
             self._replan(pose, approach=True)
@@ -483,13 +547,15 @@ def _gear_changes(moves: Sequence[Move], direction: int) -> int:
     return changes
 
 
-def _resume(here: NDArray[np.float64], park: Sequence[Move], gap_m: float) -> list[Move]:
-    """The moves left of ``park`` from the planned pose nearest ``here`` (mid-move too:
-    where a held move stopped), or none if it is further than ``gap_m``; the tracker
-    absorbs the small remaining offset."""
+def _resume(here: NDArray[np.float64], park: Sequence[Move], gap_m: float,
+            heading_rad: float = 0.1) -> list[Move]:
+    """The moves left of ``park`` from the planned pose nearest ``here`` (mid-move too,
+    where the heading is within ``heading_rad``: where a held move stopped), or none if it
+    is further than ``gap_m``; the tracker absorbs the small remaining offset."""
     best, bi, bj = math.inf, 0, 0
     for i, m in enumerate(park):
         g = _pose_gaps(here, m.poses)
+        g[1:][np.abs(wrap_angle(m.poses[1:, 2] - here[2])) > heading_rad] = math.inf
         j = int(np.argmin(g))
         if float(g[j]) < best:
             best, bi, bj = float(g[j]), i, j

@@ -27,9 +27,9 @@ __all__ = ["SegmentTracker", "TrackerOptions", "steer_curvature"]
 class TrackerOptions:
     """Speeds and gains of the parking tracker."""
 
-    speed_mps: float = opt(0.6, gt=0.0, le=1.5)
+    speed_mps: float = opt(0.7, gt=0.0, le=1.5)
     min_speed_mps: float = opt(0.04, gt=0.0, le=0.5)
-    decel_mps2: float = opt(0.6, gt=0.0, le=5.0)
+    decel_mps2: float = opt(0.7, gt=0.0, le=5.0)
     k_heading: float = opt(2.5, ge=0.0, le=50.0)
     k_lateral: float = opt(3.0, ge=0.0, le=100.0)
     preview_s: float = opt(0.25, ge=0.0, le=2.0)
