@@ -167,7 +167,11 @@ def make_manoeuvre(method: ParkingMethod, prof: RobotProfile, detector: SlotDete
         return detector.points_near(np.array([slot.pose.x, slot.pose.y]),
                                     options.obstacle_reach_m)
 
-    return PlannedManoeuvre(prof, estimator=estimator, obstacles=obstacles)
+    def range_noise() -> float:
+        return detector.range_noise_m if isinstance(detector, ScanGapsDetector) else 0.0
+
+    return PlannedManoeuvre(prof, estimator=estimator, obstacles=obstacles,
+                            range_noise=range_noise)
 
 
 class _MotionGate:

@@ -12,7 +12,7 @@ from numpy.typing import NDArray
 
 from ackernav.robot.interface import LaserScan
 
-__all__ = ["blocked_columns", "body", "bridge", "range_noise", "runs"]
+__all__ = ["blocked_columns", "body", "bridge", "range_noise", "runs", "virtual_kerb"]
 
 def blocked_columns(front_hits: NDArray[np.integer[Any]], kerb_hits: NDArray[np.integer[Any]],
              min_fraction: float, min_hits: int = 8) -> NDArray[np.bool_]:
@@ -76,3 +76,49 @@ def bridge(mask: NDArray[np.bool_], gap: int) -> NDArray[np.bool_]:
         if a > 0 and b < mask.size and b - a <= gap:
             out[a:b] = True
     return out
+
+
+def virtual_kerb(hits: NDArray[np.uint16], passes: NDArray[np.uint16],
+                 ysum: NDArray[np.float32], k: int, sgn: int, deep_cells: int,
+                 row_cells: int, gap_cells: int, through_share: float, face_min_hits: int,
+                 min_faces: int) -> tuple[int, float] | None:
+    """The kerb line where no kerb wall stands behind the lateral line ``k`` of the grids
+    (``sgn``: +1 if deeper is a larger index): line ``k`` is the parked objects' front line
+    when, in its breaks up to ``gap_cells`` long, beams passed ``deep_cells`` behind it
+    over at least ``through_share`` of the columns it was hit in, and hits lie that deep
+    (up to ``row_cells`` behind it) on at least ``min_faces`` side faces of at least
+    ``face_min_hits`` hits; then (index, mean row-frame y) of where the faces reach (the
+    75th percentile of the faces' deepest cells: faces seen to their back corners reach
+    the kerb, partly hidden ones less far). None for a kerb wall."""
+    nx, ny = hits.shape
+    on = hits[:, max(k - 1, 0):k + 2].sum(axis=1, dtype=np.int64) > 0
+    if not on.any():
+        return None
+    behind = min(max(k + sgn * deep_cells, 0), ny - 1)
+    gaps = np.zeros(nx, dtype=bool)   # short breaks in the line (not beyond its ends)
+    for a, b in runs(~on):
+        if a > 0 and b < nx and b - a <= gap_cells:
+            gaps[a:b] = True
+    through = gaps & (passes[:, behind] > 0)
+    if int(through.sum()) < through_share * int(on.sum()):
+        return None
+    deep1 = k + sgn * row_cells
+    lo, hi = (behind, deep1 + 1) if sgn > 0 else (deep1, behind + 1)
+    lo, hi = max(lo, 0), min(hi, ny)
+    if hi <= lo:
+        return None
+    sub = hits[:, lo:hi]
+    cols = sub.sum(axis=1, dtype=np.int64) >= face_min_hits
+    deepest: list[tuple[int, float]] = []
+    for a, b in runs(bridge(cols, 2)):   # side faces: a few cells of range noise wide
+        prof = sub[a:b].sum(axis=0, dtype=np.int64)
+        occ = np.flatnonzero(prof >= 2)
+        if occ.size == 0:
+            continue
+        j = int(occ.max() if sgn > 0 else occ.min())
+        ys = ysum[a:b, lo + j].sum(dtype=np.float64)
+        deepest.append((lo + j, float(ys / max(float(prof[j]), 1.0))))
+    if len(deepest) < min_faces:
+        return None
+    deepest.sort(key=lambda d: d[1] * sgn)
+    return deepest[int(round(0.75 * (len(deepest) - 1)))]

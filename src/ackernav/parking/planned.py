@@ -53,14 +53,17 @@ class PlannedOptions:
     """Margins, budgets and tolerances of the planned manoeuvre."""
 
     wall_margin_m: float = opt(0.03, ge=0.0, le=0.5)
+    nominal_noise_m: float = opt(0.01, ge=0.0, le=0.5)
+    noise_margin_sigmas: float = opt(3.0, ge=0.0, le=10.0)
     steer_fraction: float = opt(0.92, gt=0.1, le=1.0)
     tight_steer_fraction: float = opt(1.0, gt=0.1, le=1.0)
     reserve_gear_changes: int = opt(1, ge=0, le=10)
     # The shortest slot the manoeuvre accepts: its plan leaves this many gear changes of
-    # the budget for corrections (1.45 m parked 5/5 by the sweep; 1.40 m only 3/5).
-    limit_reserve_gear_changes: int = opt(2, ge=0, le=10)
+    # the budget for corrections (6 of 10: 1.416 m; the sweep parked 1.45 m 5/5 and
+    # 1.40 m 3/5 within 8); a slot measured a little shorter still fits the budget.
+    limit_reserve_gear_changes: int = opt(4, ge=0, le=10)
     aisle_m: float = opt(2.5, gt=0.5, le=20.0)
-    max_gear_changes: int = opt(8, ge=1, le=50)
+    max_gear_changes: int = opt(10, ge=1, le=50)
     done_lateral_m: float = opt(0.03, gt=0.0, le=0.5)
     done_longitudinal_m: float = opt(0.06, gt=0.0, le=1.0)
     done_heading_deg: float = opt(2.0, gt=0.0, le=45.0)
@@ -103,8 +106,10 @@ class PlannedManoeuvre:
 
     def __init__(self, profile: RobotProfile, options: PlannedOptions | None = None,
                  estimator: SlotEstimator | None = None,
-                 obstacles: ObstacleSource | None = None) -> None:
+                 obstacles: ObstacleSource | None = None,
+                 range_noise: Callable[[], float] | None = None) -> None:
         self.profile = profile
+        self.range_noise = range_noise
         self.options = options or PlannedOptions()
         self.estimator = estimator
         self.obstacles = obstacles
@@ -226,7 +231,7 @@ class PlannedManoeuvre:
 
         def fits(length: float) -> bool:
             region = ParkingRegion.for_slot(length, depth_m, fp.center_offset_m, o.aisle_m,
-                                            o.wall_margin_m)
+                                            self.wall_margin_m)
             for fraction in dict.fromkeys((o.steer_fraction, o.tight_steer_fraction)):
                 for first in (1, -1):
                     moves = unpark_moves(region, fp, fraction * self._kappa_max, first=first)
@@ -251,18 +256,28 @@ class PlannedManoeuvre:
         # Canonical frame: +y towards the aisle. Right-side slots have the aisle on the left.
         self._mirror = 1.0 if slot.side == "right" else -1.0
         o = self.options
+        margin = self.wall_margin_m
         standing_off = slot.reach_m > slot.depth_m + o.pocket_tolerance_m
         if standing_off and self.obstacles is not None:
             # Pillars standing off the wall: plan against what the laser saw, not a pocket.
             pts = self.obstacles(slot)
             canon = self.to_canonical(np.column_stack([pts, np.zeros(len(pts))]))[:, :2]
             self._region = GridRegion.from_points(canon, slot.depth_m, slot.reach_m, o.aisle_m,
-                                                  o.wall_margin_m)
+                                                  margin)
         else:
             self._region = ParkingRegion.for_slot(slot.length_m, slot.depth_m,
                                                   self.profile.footprint.center_offset_m,
-                                                  o.aisle_m, o.wall_margin_m,
-                                                  front_m=slot.reach_m)
+                                                  o.aisle_m, margin, front_m=slot.reach_m)
+
+    @property
+    def wall_margin_m(self) -> float:
+        """The plan's clearance to walls and parked objects: ``wall_margin_m``, widened by
+        ``noise_margin_sigmas`` of the laser's range noise beyond ``nominal_noise_m`` (what
+        the laser saw, and what the monitor sees, sits that much closer under a noisier
+        laser)."""
+        o = self.options
+        sigma = self.range_noise() if self.range_noise is not None else 0.0
+        return o.wall_margin_m + o.noise_margin_sigmas * max(sigma - o.nominal_noise_m, 0.0)
 
     def to_canonical(self, pose: NDArray[np.float64]) -> NDArray[np.float64]:
         """Odometry-frame base_link poses to the canonical target frame."""

@@ -47,6 +47,7 @@ from ackernav.parking._scan_cells import body as _body
 from ackernav.parking._scan_cells import bridge as _bridge
 from ackernav.parking._scan_cells import range_noise as _range_noise
 from ackernav.parking._scan_cells import runs as _runs
+from ackernav.parking._scan_cells import virtual_kerb as _virtual_kerb
 from ackernav.parking.detection import DetectedSlot, Side
 from ackernav.robot.interface import LaserScan
 
@@ -95,6 +96,7 @@ class ScanGapsOptions:
     # The depth of a standard parallel slot: objects that touch the kerb line but reach
     # less far (short boxes) do not make the slot shallower; the floor in front is free.
     nominal_depth_m: float = opt(1.0, gt=0.0, le=10.0)
+    min_neighbour_reach_m: float = opt(0.5, gt=0.0, le=10.0)
     # Measured lengths within this of ``min_length_m`` count as long enough (the ends are
     # measured to about a cell; the threshold is inclusive).
     length_tolerance_m: float = opt(0.02, ge=0.0, le=0.5)
@@ -102,13 +104,17 @@ class ScanGapsOptions:
     # behind the kerb, seen past the row's ends, is not it).
     max_row_depth_m: float = opt(1.4, gt=0.0, le=10.0)
     # No kerb wall (only parked objects in view): the line found is the objects' front
-    # line when hits lie this much deeper behind it on at least ``virtual_min_faces``
-    # side faces; the kerb line is then the depth the faces reach.
+    # line when, in its breaks up to ``virtual_gap_max_m`` long, beams passed
+    # ``virtual_deep_m`` behind it over at least ``virtual_through_share`` of its length,
+    # and hits lie that deep on at least ``virtual_min_faces`` side faces; the kerb line
+    # is where the faces reach.
     # The search band about a face covers ``face_band_sigmas`` of the range noise measured
     # on the scans (the second differences of neighbouring beams' ranges).
     face_band_sigmas: float = opt(2.5, ge=0.0, le=10.0)
     max_face_spread_m: float = opt(0.10, ge=0.0, le=1.0)
     virtual_deep_m: float = opt(0.15, gt=0.0, le=2.0)
+    virtual_through_share: float = opt(0.2, gt=0.0, le=10.0)
+    virtual_gap_max_m: float = opt(4.0, gt=0.0, le=50.0)
     virtual_min_faces: int = opt(2, ge=1, le=100)
     virtual_face_min_hits: int = opt(3, ge=1, le=1000)
 
@@ -336,35 +342,13 @@ class ScanGapsDetector:
     def _virtual_kerb(self, k: int, sgn: int) -> tuple[int, float] | None:
         """Where no kerb wall stands behind line ``k`` (only parked objects in view, ``k``
         their front line): (index, row-frame y) of the kerb line the objects' side faces
-        reach, or None if ``k`` is a kerb wall (nothing seen behind it along the row)."""
+        reach, or None if ``k`` is a kerb wall (see :func:`virtual_kerb`)."""
         o = self.options
-        deep0 = k + sgn * round(o.virtual_deep_m / o.cell_m)
-        deep1 = k + sgn * round(o.max_row_depth_m / o.cell_m)
-        lo, hi = (deep0, deep1 + 1) if sgn > 0 else (deep1, deep0 + 1)
-        lo, hi = max(lo, 0), min(hi, self._ny)
-        if hi <= lo:
-            return None
-        sub = self._hits[:, lo:hi]
-        cols = np.flatnonzero(sub.sum(axis=1, dtype=np.int64) >= o.virtual_face_min_hits)
-        if cols.size == 0:
-            return None
-        # Side faces: runs of such columns (a face spreads over a few cells of range noise).
-        faces = _runs(_bridge(np.isin(np.arange(self._nx), cols), 2))
-        deepest: list[tuple[int, float]] = []
-        for a, b in faces:
-            prof = sub[a:b].sum(axis=0, dtype=np.int64)
-            occ = np.flatnonzero(prof >= 2)
-            if occ.size == 0:
-                continue
-            j = int(occ.max() if sgn > 0 else occ.min())
-            ys = self._ysum[a:b, lo + j].sum(dtype=np.float64)
-            deepest.append((lo + j, float(ys / max(float(prof[j]), 1.0))))
-        if len(deepest) < o.virtual_min_faces:
-            return None
-        # The faces seen to their back corners reach the kerb; partly hidden ones less far.
-        deepest.sort(key=lambda d: d[1] * sgn)
-        q = deepest[int(round(0.75 * (len(deepest) - 1)))]
-        return q
+        c = o.cell_m
+        return _virtual_kerb(self._hits, self._passes, self._ysum, k, sgn,
+                             round(o.virtual_deep_m / c), round(o.max_row_depth_m / c),
+                             round(o.virtual_gap_max_m / c), o.virtual_through_share,
+                             o.virtual_face_min_hits, o.virtual_min_faces)
 
     @property
     def min_parkable_length_m(self) -> float:
@@ -454,7 +438,10 @@ class ScanGapsDetector:
             # stands, the objects are parked against the kerb line (their kerb-side faces
             # hidden): the slot is as deep as they reach.
             depth = min(f0, f1) if virtual is not None else min(d0, d1)
-            nominal = depth < o.nominal_depth_m
+            # ... but neighbours must reach like parked objects do: the tip of a separator
+            # a few centimetres beyond a line of car fronts (taken for the kerb before the
+            # wall behind them was seen) bounds no slot.
+            nominal = o.min_neighbour_reach_m <= depth < o.nominal_depth_m
             if nominal:
                 depth = o.nominal_depth_m
             if length + tolerance < min_length_m or depth < o.min_depth_m:

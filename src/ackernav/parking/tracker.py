@@ -35,6 +35,9 @@ class TrackerOptions:
     preview_s: float = opt(0.25, ge=0.0, le=2.0)
     stop_tolerance_m: float = opt(0.004, gt=0.0, le=0.2)
     steer_ready_rad: float = opt(0.05, gt=0.0, le=1.0)
+    # Where the path's steering changes, the speed is capped so that the steering motor
+    # (the profile's rate limit, this share of it) keeps up over what lies ahead.
+    steer_rate_share: float = opt(1.0, gt=0.0, le=1.0)
 
 
 def steer_curvature(poses: NDArray[np.float64], direction: int) -> NDArray[np.float64]:
@@ -61,6 +64,7 @@ class SegmentTracker:
         self._poses = np.zeros((0, 3))
         self._kappa = np.zeros(0)
         self._s = np.zeros(0)
+        self._dsteer = np.zeros(0)
         self.direction = 1
         self._index = 0
         self._speed = self.options.speed_mps
@@ -76,6 +80,13 @@ class SegmentTracker:
         self._kappa = steer_curvature(self._poses, self.direction)
         seg = np.hypot(*np.diff(self._poses[:, :2], axis=0).T)
         self._s = np.concatenate([[0.0], np.cumsum(seg)])
+        # The steering angle's rate of change per metre along the path.
+        steer = np.arctan(self.profile.wheelbase_m * self._kappa)
+        self._dsteer = np.zeros(len(steer))
+        if len(steer) > 2:
+            ds = np.maximum(np.diff(self._s), 1e-3)   # repeated poses: no infinite rate
+            self._dsteer[:-1] = np.abs(np.diff(steer)) / ds
+            self._dsteer[-1] = self._dsteer[-2]
         self._index = 0
         self.done = len(self._poses) < 2
 
@@ -143,6 +154,19 @@ class SegmentTracker:
             self.done = True
             return SteerCommand(0.0, self._last_steer(i))
         v = min(self._speed, math.sqrt(2.0 * o.decel_mps2 * max(remaining, 0.0)))
+        # Steering changes ahead (within a braking distance and the preview): slow enough
+        # for the steering motor to follow them.
+        # Each point ahead allows share * rate limit / (steer change per metre) there; brake
+        # for it at ``decel_mps2`` from here (less the steering lag's preview).
+        reach = s + self._speed ** 2 / (2.0 * o.decel_mps2) + self._speed * o.preview_s
+        j = max(int(np.searchsorted(self._s, reach)), i + 1)
+        rate = self._dsteer[i:j]
+        steep = rate > 1e-9
+        if np.any(steep):
+            allowed = (o.steer_rate_share * self.profile.actuators.max_steer_rate_radps
+                       / rate[steep])
+            ahead_m = np.maximum(self._s[i:j][steep] - s - self._speed * o.preview_s, 0.0)
+            v = min(v, float(np.min(np.sqrt(allowed ** 2 + 2.0 * o.decel_mps2 * ahead_m))))
         v = max(v, o.min_speed_mps)
         # Preview the curvature by the steering lag.
         ahead = s + max(abs(speed_mps), o.min_speed_mps) * o.preview_s
