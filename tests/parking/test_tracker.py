@@ -9,7 +9,7 @@ import pytest
 from numpy.typing import NDArray
 
 from ackernav.parking.moves import arc_poses
-from ackernav.parking.tracker import SegmentTracker, steer_curvature
+from ackernav.parking.tracker import SegmentTracker, TrackerOptions, steer_curvature
 from ackernav.robot.kinematics import arc_step
 from ackernav.robot.profile import load_profile
 
@@ -19,10 +19,11 @@ TAU, RATE, ACCEL = 0.1, 1.0, 1.0   # steering lag (s), steering rate (rad/s), ac
 
 
 def _closed_loop(poses: NDArray[np.float64], direction: int, start: NDArray[np.float64],
-                 pre_steer: bool = True, dt: float = 0.01, control_every: int = 5
+                 pre_steer: bool = True, dt: float = 0.01, control_every: int = 5,
+                 options: TrackerOptions | None = None
                  ) -> tuple[NDArray[np.float64], float, bool]:
     """(final pose after stopping, largest distance from the path, done) at 20 Hz control."""
-    tr = SegmentTracker(PROFILE)
+    tr = SegmentTracker(PROFILE, options)
     tr.set_segment(poses, direction)
     pose = np.asarray(start, dtype=float)
     steer = tr.initial_steer() if pre_steer else 0.0
@@ -70,7 +71,9 @@ def test_follows_a_forward_s_curve() -> None:
     a = arc_poses(np.zeros(3), 1, 0.6, 100, 0.01)
     b = arc_poses(a[-1], 1, -0.6, 100, 0.01)
     path = np.vstack([a, b[1:]])
-    pose, worst, done = _closed_loop(path, 1, np.array([0.0, 0.02, 0.0]))
+    # At the parking speed a steering step needs the steering-rate cap.
+    pose, worst, done = _closed_loop(path, 1, np.array([0.0, 0.02, 0.0]),
+                                     options=TrackerOptions(steer_rate_cap=True))
     assert done
     assert math.hypot(*(pose[:2] - path[-1, :2])) < 0.02
     assert worst < 0.04

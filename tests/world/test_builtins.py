@@ -20,7 +20,8 @@ from ackernav.world.route_check import route_clearances, route_length_m, route_p
 FP = load_profile("hunter2").footprint
 NAMES = ["lab_236", "etsi_corridor", "etsi_corridor_object", "campus_buildings",
          "tourism_car_park", "justice_park", "public_parking", "public_parking_first_occupied",
-         "public_parking_random1", "public_parking_random2"]
+         "public_parking_random1", "public_parking_random2", "perpendicular_bays",
+         "angled_bays_60", "angled_bays_45", "bay_car_park"]
 
 
 def _ob(world: World, name: str):  # type: ignore[no-untyped-def]
@@ -285,3 +286,29 @@ def test_justice_park() -> None:
     assert LineString(ped.path).intersects(_route_line(world, "route4"))
     assert ped.speed_mps > 0.0
     assert len(_trees(world)) >= 30
+
+
+@pytest.mark.parametrize("angle", [90.0, 60.0, 45.0])
+def test_bay_car_park_geometry(angle: float) -> None:
+    from shapely.ops import unary_union
+
+    from ackernav.evaluation.outcome import bay_type
+    from ackernav.world.builtins import bay_car_park
+
+    world = bay_car_park(angle, n_bays=5, free=(1, 3))
+    bays = list(world.slots)
+    assert [b.free for b in bays] == [i in (1, 3) for i in range(5)]
+    assert all(bay_type(world, b) == ("perpendicular" if angle == 90 else "angled")
+               for b in bays)
+    # Bays tile the row without overlapping; each car stands inside its own bay.
+    union = unary_union([b.polygon() for b in bays])
+    assert union.area == pytest.approx(sum(b.polygon().area for b in bays), rel=1e-9)
+    for ob in world.obstacles:
+        if ob.kind == "parked":
+            bay = next(b for b in bays if f"{b.name}_car" == ob.name)
+            assert bay.polygon().contains(ob.geometry)
+        else:   # the back wall stays behind every bay
+            assert ob.distance(union) > 0.0
+    # The bay axis (slot y) makes ``angle`` with the row (+x).
+    axis = bays[0].pose.yaw + math.pi / 2
+    assert math.degrees(math.pi - axis) == pytest.approx(angle, abs=1e-9)

@@ -321,39 +321,14 @@ class PlannedManoeuvre:
         # the plan's own (the lane change is driven forwards, the reverse path is shorter),
         # where the approach stays gentle. Of those keeping ``reserve_gear_changes`` for
         # corrections, the headroom ones first, then by rank; else the fewest gears.
-        options: list[tuple[int, bool, float, list[Move], list[Move], float | None]] = []
         lanes = (self._lane_y, None) if approach and o.plan_lane_approach else (
             (self._lane_y,) if approach else (self._plan_lane,))
-        for fraction in dict.fromkeys((o.steer_fraction, o.tight_steer_fraction)):
-            for first in (1, -1):
-                for lane in dict.fromkeys(lanes):
-                    park = self._park_moves(fraction * self._kappa_max, first, lane)
-                    if park is None:
-                        continue
-                    if approach:
-                        staging = park[0].poses[0]
-                        if abs(staging[0] - here[0]) < o.min_approach_m:
-                            # Standing at the staging pose already (or too close to
-                            # change lanes on the way): park from here, or not at all.
-                            if _pose_gap(here, staging) > o.resume_gap_m:
-                                continue
-                            queue = list(park)
-                        else:
-                            lead = self._approach(here, staging)
-                            if not self._gentle(lead, under_way or lane is not None):
-                                continue
-                            queue = [lead, *park]
-                    else:
-                        queue = _resume(here, park, o.resume_gap_m)
-                        if not queue:
-                            continue   # this plan does not pass near the robot
-                    # From the approach the shortest path wins; resuming, the plan that
-                    # passes nearest the robot.
-                    rank = (sum(m.length_m for m in queue) if approach
-                            else _pose_gap(here, queue[0].poses[0]))
-                    options.append((_gear_changes(queue, self._last_dir),
-                                    fraction != o.steer_fraction, rank, park, queue, lane))
-        fits = [c for c in options if c[0] <= budget]
+        # An approach steering harder than the gentle limit only where nothing else fits
+        # (a short slot reported late, with the lane change still to do).
+        for relaxed in (False, True):
+            fits = self._candidates(here, approach, under_way, relaxed, lanes, budget)
+            if fits or not approach:
+                break
         if not fits:
             if not approach:
                 self._queue = []   # off every plan: corrections (or a fresh approach)
@@ -371,6 +346,49 @@ class PlannedManoeuvre:
         self.replans += 1
         return True
 
+    def _candidates(self, here: NDArray[np.float64], approach: bool, under_way: bool,
+                    relaxed: bool, lanes: tuple[float | None, ...], budget: int
+                    ) -> list[tuple[int, bool, float, list[Move], list[Move], float | None]]:
+        """Every plan (gear changes, not at headroom steering, rank, parking moves, queue,
+        staging lane) within ``budget`` gear changes (see :meth:`_replan`). The approach
+        steers at most ``approach_steer_fraction`` of full lock to a staging pose off the
+        robot's lane, ``steer_fraction`` on it or ``under_way``, full lock if ``relaxed``."""
+        o = self.options
+        options: list[tuple[int, bool, float, list[Move], list[Move], float | None]] = []
+        for fraction in dict.fromkeys((o.steer_fraction, o.tight_steer_fraction)):
+            for first in (1, -1):
+                for lane in dict.fromkeys(lanes):
+                    park = self._park_moves(fraction * self._kappa_max, first, lane)
+                    if park is None:
+                        continue
+                    if approach:
+                        staging = park[0].poses[0]
+                        if abs(staging[0] - here[0]) < o.min_approach_m:
+                            # Standing at the staging pose already (or too close to
+                            # change lanes on the way): park from here, or not at all.
+                            if _pose_gap(here, staging) > o.resume_gap_m:
+                                continue
+                            queue = list(park)
+                        else:
+                            lead = self._approach(here, staging)
+                            limit = (o.tight_steer_fraction if relaxed
+                                     else o.steer_fraction if lane is not None or under_way
+                                     else o.approach_steer_fraction)
+                            if not self._gentle(lead, limit):
+                                continue
+                            queue = [lead, *park]
+                    else:
+                        queue = _resume(here, park, o.resume_gap_m)
+                        if not queue:
+                            continue   # this plan does not pass near the robot
+                    # From the approach the shortest path wins; resuming, the plan that
+                    # passes nearest the robot.
+                    rank = (sum(m.length_m for m in queue) if approach
+                            else _pose_gap(here, queue[0].poses[0]))
+                    options.append((_gear_changes(queue, self._last_dir),
+                                    fraction != o.steer_fraction, rank, park, queue, lane))
+        return [c for c in options if c[0] <= budget]
+
     def _park_moves(self, kappa: float, first: int, lane_y: float | None = None
                     ) -> list[Move] | None:
         """The parking path (staging pose to target) in the current region at curvature
@@ -385,12 +403,10 @@ class PlannedManoeuvre:
             moves = unpark_moves(self._region, fp, kappa, first=first)
         return None if moves is None else reverse_moves(moves)
 
-    def _gentle(self, move: Move, under_way: bool = False) -> bool:
-        """True if ``move`` steers at most ``approach_steer_fraction`` of full lock (the
-        tracker's ``steer_fraction`` when the approach is ``under_way``)."""
+    def _gentle(self, move: Move, fraction: float) -> bool:
+        """True if ``move`` steers at most ``fraction`` of full lock."""
         k = steer_curvature(move.poses, move.direction)
-        o = self.options
-        limit = (o.steer_fraction if under_way else o.approach_steer_fraction) * self._kappa_max
+        limit = fraction * self._kappa_max
         return bool(np.all(np.abs(k) <= limit))
 
     def _update_approach(self, pose: NDArray[np.float64]) -> None:

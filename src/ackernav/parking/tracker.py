@@ -35,9 +35,12 @@ class TrackerOptions:
     preview_s: float = opt(0.25, ge=0.0, le=2.0)
     stop_tolerance_m: float = opt(0.004, gt=0.0, le=0.2)
     steer_ready_rad: float = opt(0.05, gt=0.0, le=1.0)
-    # Where the path's steering changes, the speed is capped so that the steering motor
-    # (the profile's rate limit, this share of it) keeps up over what lies ahead.
+    # ``steer_rate_cap``: where the path's steering changes, the speed is capped so that
+    # the steering motor (the profile's rate limit, this share of it) keeps up over what
+    # lies ahead. Off by default: the parking moves' steering steps are tracked within the
+    # correct bounds without it (public_parking 2.125 m slots), and it costs ~4 s a park.
     steer_rate_share: float = opt(1.0, gt=0.0, le=1.0)
+    steer_rate_cap: bool = False
 
 
 def steer_curvature(poses: NDArray[np.float64], direction: int) -> NDArray[np.float64]:
@@ -162,7 +165,7 @@ class SegmentTracker:
         j = max(int(np.searchsorted(self._s, reach)), i + 1)
         rate = self._dsteer[i:j]
         steep = rate > 1e-9
-        if np.any(steep):
+        if o.steer_rate_cap and np.any(steep):
             allowed = (o.steer_rate_share * self.profile.actuators.max_steer_rate_radps
                        / rate[steep])
             ahead_m = np.maximum(self._s[i:j][steep] - s - self._speed * o.preview_s, 0.0)
