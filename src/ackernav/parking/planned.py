@@ -63,6 +63,7 @@ class PlannedOptions:
     # 1.40 m 3/5 within 8); a slot measured a little shorter still fits the budget.
     limit_reserve_gear_changes: int = opt(4, ge=0, le=10)
     aisle_m: float = opt(2.5, gt=0.5, le=20.0)
+    lane_clearance_m: float = opt(0.5, ge=0.0, le=10.0)
     max_gear_changes: int = opt(10, ge=1, le=50)
     done_lateral_m: float = opt(0.03, gt=0.0, le=0.5)
     done_longitudinal_m: float = opt(0.06, gt=0.0, le=1.0)
@@ -132,6 +133,7 @@ class PlannedManoeuvre:
         self._phase = "idle"
         self._lane_y: float | None = None
         self._plan_lane: float | None = None
+        self._aisle_m = self.options.aisle_m
         self._confirmed = False
         self._approach_move: Move | None = None
         self._approaching = False
@@ -174,6 +176,7 @@ class PlannedManoeuvre:
         self._queue = []
         self._approach_move = None
         self.tracker.stop()  # a manoeuvre started again never drives an old segment
+        self._aisle_m = self.options.aisle_m
         self._set_slot(slot)
         # A slot found by the search is the detector's; a given one waits for confirmation.
         self._confirmed = slot.detector not in ("", "given")
@@ -262,12 +265,12 @@ class PlannedManoeuvre:
             # Pillars standing off the wall: plan against what the laser saw, not a pocket.
             pts = self.obstacles(slot)
             canon = self.to_canonical(np.column_stack([pts, np.zeros(len(pts))]))[:, :2]
-            self._region = GridRegion.from_points(canon, slot.depth_m, slot.reach_m, o.aisle_m,
-                                                  margin)
+            self._region = GridRegion.from_points(canon, slot.depth_m, slot.reach_m,
+                                                  self._aisle_m, margin)
         else:
             self._region = ParkingRegion.for_slot(slot.length_m, slot.depth_m,
                                                   self.profile.footprint.center_offset_m,
-                                                  o.aisle_m, margin, front_m=slot.reach_m)
+                                                  self._aisle_m, margin, front_m=slot.reach_m)
 
     @property
     def wall_margin_m(self) -> float:
@@ -307,10 +310,19 @@ class PlannedManoeuvre:
         ``under_way``: re-planned while driving an approach (its lane change may already
         be under way: it may steer up to the tracker's headroom)."""
         here = self.to_canonical(pose)
-        if approach:
-            # Park from the robot's own lane, so the approach is straight along it.
-            self._lane_y = float(here[1])
         o = self.options
+        if approach:
+            # Park from the robot's own lane, so the approach is straight along it; the
+            # aisle reaches at least ``lane_clearance_m`` past the robot's far side on that
+            # lane (where it drove, in the laser's and the monitor's view), however far
+            # out in a wide aisle it drives.
+            self._lane_y = float(here[1])
+            assert self._region is not None and self.slot is not None
+            reach = (self._lane_y + self.profile.footprint.width_m / 2 + o.lane_clearance_m
+                     - self._region.sy1 + self.wall_margin_m)
+            if reach > self._aisle_m + 1e-6:
+                self._aisle_m = reach
+                self._set_slot(self.slot)
         budget = o.max_gear_changes - self._gears
         # Candidates: the tracker's steering headroom first, full lock after; leaving the
         # slot forwards first or backwards first (parking then ends forwards). The first
