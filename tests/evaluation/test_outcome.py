@@ -259,3 +259,12 @@ def test_bay_classes(scene: str, nose_in: bool) -> None:
 def test_parallel_slots_keep_their_type() -> None:
     out = _classify(_base_pose("right_1", 0.0, 0.0, 0.0))
     assert out.bay_type == "parallel" and math.isnan(out.mouth_gap_m)
+
+
+def test_a_lone_bay_takes_the_aisle_from_the_start_heading() -> None:
+    from ackernav.evaluation.outcome import bay_type
+    from ackernav.world.builtins import bay_car_park
+
+    for angle, kind in ((60.0, "angled"), (90.0, "perpendicular")):
+        world = bay_car_park(angle, n_bays=1, free=(0,))
+        assert bay_type(world, world.slots[0]) == kind

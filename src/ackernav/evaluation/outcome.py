@@ -86,14 +86,18 @@ def contact_side(kind: str) -> str:
 def bay_type(world: World, slot: Slot) -> str:
     """``parallel`` (the slot is at least as long along the row as it is deep),
     ``perpendicular`` (deeper than long, square to its row within 10 deg) or ``angled``.
-    The row's direction is the line through its slots' centres (a one-slot row: square)."""
+    The row's direction is the line through its slots' centres (a row of one slot: the
+    scene's start heading, along the aisle; with no start either, square)."""
     if slot.length_m >= slot.depth_m:
         return "parallel"
     row = next((r for r in world.parking_rows if slot in r.slots), None)
     if row is None or len(row.slots) < 2:
-        return "perpendicular"
-    a, b = row.slots[0].pose, row.slots[-1].pose
-    row_yaw = math.atan2(b.y - a.y, b.x - a.x)
+        if world.start is None and not world.routes:
+            return "perpendicular"
+        row_yaw = world.start_pose.yaw
+    else:
+        a, b = row.slots[0].pose, row.slots[-1].pose
+        row_yaw = math.atan2(b.y - a.y, b.x - a.x)
     off = abs((slot.pose.yaw - row_yaw + math.pi / 2) % math.pi - math.pi / 2)
     return "perpendicular" if math.degrees(off) <= _PERPENDICULAR_TOLERANCE_DEG else "angled"
 
