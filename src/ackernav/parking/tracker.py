@@ -27,14 +27,20 @@ __all__ = ["SegmentTracker", "TrackerOptions", "steer_curvature"]
 class TrackerOptions:
     """Speeds and gains of the parking tracker."""
 
-    speed_mps: float = opt(0.3, gt=0.0, le=1.5)
+    speed_mps: float = opt(0.7, gt=0.0, le=1.5)
     min_speed_mps: float = opt(0.04, gt=0.0, le=0.5)
-    decel_mps2: float = opt(0.4, gt=0.0, le=5.0)
+    decel_mps2: float = opt(0.7, gt=0.0, le=5.0)
     k_heading: float = opt(2.5, ge=0.0, le=50.0)
     k_lateral: float = opt(3.0, ge=0.0, le=100.0)
     preview_s: float = opt(0.25, ge=0.0, le=2.0)
     stop_tolerance_m: float = opt(0.004, gt=0.0, le=0.2)
     steer_ready_rad: float = opt(0.05, gt=0.0, le=1.0)
+    # ``steer_rate_cap``: where the path's steering changes, the speed is capped so that
+    # the steering motor (the profile's rate limit, this share of it) keeps up over what
+    # lies ahead. Off by default: the parking moves' steering steps are tracked within the
+    # correct bounds without it (public_parking 2.125 m slots), and it costs ~4 s a park.
+    steer_rate_share: float = opt(1.0, gt=0.0, le=1.0)
+    steer_rate_cap: bool = False
 
 
 def steer_curvature(poses: NDArray[np.float64], direction: int) -> NDArray[np.float64]:
@@ -61,6 +67,7 @@ class SegmentTracker:
         self._poses = np.zeros((0, 3))
         self._kappa = np.zeros(0)
         self._s = np.zeros(0)
+        self._dsteer = np.zeros(0)
         self.direction = 1
         self._index = 0
         self._speed = self.options.speed_mps
@@ -76,6 +83,13 @@ class SegmentTracker:
         self._kappa = steer_curvature(self._poses, self.direction)
         seg = np.hypot(*np.diff(self._poses[:, :2], axis=0).T)
         self._s = np.concatenate([[0.0], np.cumsum(seg)])
+        # The steering angle's rate of change per metre along the path.
+        steer = np.arctan(self.profile.wheelbase_m * self._kappa)
+        self._dsteer = np.zeros(len(steer))
+        if len(steer) > 2:
+            ds = np.maximum(np.diff(self._s), 1e-3)   # repeated poses: no infinite rate
+            self._dsteer[:-1] = np.abs(np.diff(steer)) / ds
+            self._dsteer[-1] = self._dsteer[-2]
         self._index = 0
         self.done = len(self._poses) < 2
 
@@ -113,6 +127,17 @@ class SegmentTracker:
         heading = float(wrap_angle(pose[2] - p[i, 2]))
         return i, float(self._s[i]) + along * self.direction, lateral, heading
 
+    def driven_back(self, pose: NDArray[np.float64], back_m: float
+                    ) -> NDArray[np.float64] | None:
+        """The segment's poses from the one nearest ``pose`` back ``back_m`` along what was
+        driven, in the order to drive them back (None if less than two poses)."""
+        if self._poses.shape[0] < 2:
+            return None
+        i, _, _, _ = self._nearest(np.asarray(pose, dtype=float))
+        j = int(np.searchsorted(self._s, float(self._s[i]) - back_m))
+        seg = self._poses[j:i + 1][::-1]
+        return seg.copy() if len(seg) >= 2 else None
+
     def remaining_m(self, pose: NDArray[np.float64]) -> float:
         """Along-track distance left to the segment's end."""
         if self.done:
@@ -132,6 +157,19 @@ class SegmentTracker:
             self.done = True
             return SteerCommand(0.0, self._last_steer(i))
         v = min(self._speed, math.sqrt(2.0 * o.decel_mps2 * max(remaining, 0.0)))
+        # Steering changes ahead (within a braking distance and the preview): slow enough
+        # for the steering motor to follow them.
+        # Each point ahead allows share * rate limit / (steer change per metre) there; brake
+        # for it at ``decel_mps2`` from here (less the steering lag's preview).
+        reach = s + self._speed ** 2 / (2.0 * o.decel_mps2) + self._speed * o.preview_s
+        j = max(int(np.searchsorted(self._s, reach)), i + 1)
+        rate = self._dsteer[i:j]
+        steep = rate > 1e-9
+        if o.steer_rate_cap and np.any(steep):
+            allowed = (o.steer_rate_share * self.profile.actuators.max_steer_rate_radps
+                       / rate[steep])
+            ahead_m = np.maximum(self._s[i:j][steep] - s - self._speed * o.preview_s, 0.0)
+            v = min(v, float(np.min(np.sqrt(allowed ** 2 + 2.0 * o.decel_mps2 * ahead_m))))
         v = max(v, o.min_speed_mps)
         # Preview the curvature by the steering lag.
         ahead = s + max(abs(speed_mps), o.min_speed_mps) * o.preview_s
