@@ -181,7 +181,9 @@ def test_search_check_never_misses_a_corner_cell(planner: HybridAStar) -> None:
     search = planner.search_free(cm, poses)
     assert 1000 < int((~exact).sum()) < n - 1000
     assert int((search & ~exact).sum()) == 0
-    assert int((~search & exact).sum()) < 0.05 * n  # conservative, not much
+    # conservative, not much: the search's footprint is grown by a quarter cell so its
+    # checks along a motion cover the swept area between them
+    assert int((~search & exact).sum()) < 0.10 * n
 
 
 def test_shortcut_threshold_off_without_inflation_or_with_forbidden_unknown(
@@ -199,3 +201,26 @@ def test_shortcut_threshold_off_without_inflation_or_with_forbidden_unknown(
     cm = Costmap2D(geom, data, 1.0, 3.0, 0.3725)
     assert centre_cost_threshold(cm, planner.footprint, True) == 98
     assert centre_cost_threshold(cm, planner.footprint, False) == 0
+
+
+def test_exact_cell_check_matches_the_reference(planner: HybridAStar) -> None:
+    """The cell-by-cell check near the ends agrees with the plain footprint check of the
+    footprint grown by the sweep margin."""
+    from ackernav.geometry.footprint import Footprint
+    from ackernav.planning import _search_kernels as sk
+    from ackernav.planning.smoother import footprint_free
+
+    rng = np.random.default_rng(1)
+    data = np.where(rng.random((80, 80)) < 0.0004, 254, 0).astype(np.uint8)
+    cm = Costmap2D(GridGeometry(80, 80, 0.05, 0.0, 0.0, "map"), data)
+    m = planner.sweep_margin_m
+    fp = planner.footprint
+    grown = Footprint(fp.length_m + 2 * m, fp.width_m + 2 * m, fp.rear_m + m)
+    poses = np.column_stack([rng.uniform(0.8, 3.2, 2000), rng.uniform(0.8, 3.2, 2000),
+                             rng.uniform(-3.0, 3.0, 2000)])
+    ref = ~footprint_free(cm, grown, poses)
+    got = np.array([sk.pose_collides_exact(cm.data, planner._pi, planner._pf, x / 0.05, y / 0.05,
+                                           t) for x, y, t in poses])
+    assert 200 < int(ref.sum()) < 1800
+    assert int((got != ref).sum()) <= 0.01 * len(poses)
+    assert not bool((~got & ref & ~footprint_free(cm, fp, poses)).any())  # never misses

@@ -32,6 +32,7 @@ GROUPS = {
     "bag": "rosbag2 / MCAP / ROS 1 bags",
     "can": "the Hunter's CAN bus",
     "robot": "robot profiles",
+    "tpcap": "TPCAP parking-planning case files",
 }
 
 

@@ -48,12 +48,18 @@ PF_RATIO, PF_MAXLEN, PF_MAXCOST, PF_TOL, PF_OFF, PF_RAD, PF_GX, PF_GY, PF_GT = r
 PF_HWEIGHT = 17  # multiplies the heuristic (1: Nav2's)
 PF_DELTA = 16  # heading of bin k: k * 2 pi / bins + delta (the start's heading is a bin)
 PF_WTURN, PF_WREV, PF_HSCALE = 18, 19, 20  # far-field RS weights, scale of the RS heuristic
-N_PF = 21
+PF_ASTEP = 21  # sample step (radii) along an analytic expansion: the swept-check spacing
+PF_HL, PF_HW = 22, 23  # half length / width (cells) of the grown footprint, exact checks
+PF_CUSP = 24  # cost (cells) of a switch between forward and reverse
+PF_SX, PF_SY, PF_NEAR2 = 25, 26, 27  # search root; squared reach (cells) of the exact checks
+N_PF = 28
 # Layout of the integer parameter vector ``pi``.
 PI_BINS, PI_SUB, PI_BSHIFT, PI_UNKNOWN, PI_RS, PI_GOALKEY, PI_MAXIT, PI_OVERRIDE = range(8)
 PI_THRESH, PI_HALF, PI_BINS_ANY, PI_FAR = 8, 9, 10, 11
 PI_CELL = 12  # node (closed-set) cells are PI_CELL x PI_CELL costmap cells
-N_PI = 13
+PI_NSUB = 13  # intermediate poses per primitive checked between its ends (swept check)
+PI_FLIP = 14  # 1: the search runs from the goal, so its forward motions are driven reversing
+N_PI = 15
 # Layout of the int64 state vector ``meta``.
 M_NODES, M_HEAP, M_ITER, M_GEN, M_COUNTDOWN, M_RESULT, M_TOLNODE, M_WORD, M_HEAP2 = range(9)
 # Layout of the float state vector ``fmeta``: closest h, best tolerance distance, 5 lengths.
@@ -141,6 +147,54 @@ def pose_collides(cost: np.ndarray, blocks: np.ndarray, offs: np.ndarray, counts
         if _bad(cost[rr, cc], allow_unknown):
             return True, int(cost[rr, cc])
     return False, c
+
+
+@njit(cache=True)
+def _strip_span(xs: np.ndarray, ys: np.ndarray, y0: float, y1: float) -> tuple[float, float]:
+    """x-range of the convex polygon (xs, ys) within the strip y0 <= y <= y1 (lo > hi: none)."""
+    lo, hi = np.inf, -np.inf
+    n = xs.shape[0]
+    for i in range(n):
+        ax, ay = xs[i], ys[i]
+        bx, by = xs[(i + 1) % n], ys[(i + 1) % n]
+        if y0 <= ay <= y1:
+            lo, hi = min(lo, ax), max(hi, ax)
+        for yy in (y0, y1):
+            if (ay - yy) * (by - yy) < 0.0:
+                xx = ax + (yy - ay) * (bx - ax) / (by - ay)
+                lo, hi = min(lo, xx), max(hi, xx)
+    return lo, hi
+
+
+@njit(cache=True)
+def pose_collides_exact(cost: np.ndarray, pi: np.ndarray, pf: np.ndarray, x: float, y: float,
+                        th: float) -> bool:
+    """The grown footprint at base_link (x, y, th) meets a forbidden cell (or leaves the
+    grid), tested row by row on the cells it meets: no table's sub-cell or heading margin."""
+    h, w = cost.shape
+    allow_unknown = pi[PI_UNKNOWN] != 0
+    c, s = math.cos(th), math.sin(th)
+    cx = x + pf[PF_OFF] * c
+    cy = y + pf[PF_OFF] * s
+    hl, hw = pf[PF_HL], pf[PF_HW]
+    xs = np.empty(4)
+    ys = np.empty(4)
+    for i, (a, b) in enumerate(((-hl, -hw), (hl, -hw), (hl, hw), (-hl, hw))):
+        xs[i] = cx + c * a - s * b
+        ys[i] = cy + s * a + c * b
+    for r in range(math.floor(ys.min()), math.floor(ys.max()) + 1):
+        lo, hi = _strip_span(xs, ys, max(float(r), ys.min()), min(r + 1.0, ys.max()))
+        if lo > hi:
+            continue
+        if r < 0 or r >= h:
+            return True
+        q0, q1 = math.floor(lo), math.floor(hi)
+        if q0 < 0 or q1 >= w:
+            return True
+        for q in range(q0, q1 + 1):
+            if _bad(cost[r, q], allow_unknown):
+                return True
+    return False
 
 
 # ---- indexed binary heap (min) ------------------------------------------------------------
@@ -370,10 +424,12 @@ def heuristic(x: float, y: float, k: int, down: np.ndarray, g2: np.ndarray,
 @njit(cache=True)
 def _try_analytic(cost: np.ndarray, blocks: np.ndarray, offs: np.ndarray,
                   counts: np.ndarray, pi: np.ndarray, pf: np.ndarray, x: float, y: float,
-                  k: int, meta: np.ndarray, fmeta: np.ndarray) -> bool:
+                  k: int, meta: np.ndarray, fmeta: np.ndarray, force: bool) -> bool:
+    """Connect (x, y, bin k) to the exact goal by the shortest analytic word if its swept
+    footprint is free; ``force`` (at the goal's own node) lifts the length and cost caps."""
     r = pf[PF_R]
     gx, gy, gt = pf[PF_GX], pf[PF_GY], pf[PF_GT]
-    if math.hypot(gx - x, gy - y) > pf[PF_MAXLEN]:
+    if not force and math.hypot(gx - x, gy - y) > pf[PF_MAXLEN]:
         return False
     bins = pi[PI_BINS]
     th = k * _TWO_PI / bins + pf[PF_DELTA]
@@ -404,9 +460,9 @@ def _try_analytic(cost: np.ndarray, blocks: np.ndarray, offs: np.ndarray,
             letters[:3] = np.array([1, -1, 1], np.int8)
         lengths[:3] = sol[2:5]
     total = sol[0] * r
-    if not total <= pf[PF_MAXLEN]:
+    if not (force or total <= pf[PF_MAXLEN]):
         return False
-    poses, _, _ = integrate_word(letters, lengths, 1.0 / r)
+    poses, _, _ = integrate_word(letters, lengths, pf[PF_ASTEP])
     worst = 0
     for i in range(1, poses.shape[0]):
         px = x + r * (c * poses[i, 0] - s * poses[i, 1])
@@ -414,14 +470,46 @@ def _try_analytic(cost: np.ndarray, blocks: np.ndarray, offs: np.ndarray,
         pt = th + poses[i, 2]
         kb = int(round(pt * pi[PI_BINS_ANY] / _TWO_PI)) % pi[PI_BINS_ANY]
         hit, cc = pose_collides(cost, blocks, offs, counts, pi, pf, px, py, pt, kb)
+        if hit and _near_end(pf, px, py):
+            hit = pose_collides_exact(cost, pi, pf, px, py, pt)
         if hit:
             return False
         worst = max(worst, cc)
-    if (worst > pf[PF_MAXCOST] and pi[PI_OVERRIDE] == 0 and total > 2.0 * r):
+    if (not force and worst > pf[PF_MAXCOST] and pi[PI_OVERRIDE] == 0 and total > 2.0 * r):
         return False
     fmeta[F_LEN:F_LEN + 5] = lengths
     meta[M_WORD] = int(sol[1])
     return True
+
+
+@njit(cache=True)
+def _near_end(pf: np.ndarray, x: float, y: float) -> bool:
+    """Within the exact-check reach of the search's root or its target: where the ends of a
+    tight request lie, a table hit is re-tested cell by cell."""
+    ds = (x - pf[PF_SX]) ** 2 + (y - pf[PF_SY]) ** 2
+    dg = (x - pf[PF_GX]) ** 2 + (y - pf[PF_GY]) ** 2
+    return min(ds, dg) <= pf[PF_NEAR2]
+
+
+@njit(cache=True)
+def _sweep_hits(cost: np.ndarray, blocks: np.ndarray, offs: np.ndarray, counts: np.ndarray,
+                prims: np.ndarray, pi: np.ndarray, pf: np.ndarray, p: int, x: float, y: float,
+                th: float, exact: bool) -> bool:
+    """True if a pose between the ends of primitive ``p`` from (x, y, th) collides
+    (``exact``: a table hit is re-tested cell by cell)."""
+    c, s = math.cos(th), math.sin(th)
+    nb = pi[PI_BINS_ANY]
+    for j in range(pi[PI_NSUB]):
+        lx, ly, dt = prims[p, 5 + 3 * j], prims[p, 6 + 3 * j], prims[p, 7 + 3 * j]
+        pt = th + dt
+        px, py = x + c * lx - s * ly, y + s * lx + c * ly
+        kb = int(round(pt * nb / _TWO_PI)) % nb
+        hit, _ = pose_collides(cost, blocks, offs, counts, pi, pf, px, py, pt, kb)
+        if hit and exact:
+            hit = pose_collides_exact(cost, pi, pf, px, py, pt)
+        if hit:
+            return True
+    return False
 
 
 @njit(cache=True)
@@ -436,7 +524,8 @@ def search_chunk(cost: np.ndarray, blocks: np.ndarray,
     """Run up to ``n_iter`` expansions; returns RUNNING or a final status.
 
     Nodes: ``nf[i] = (x, y, g, h)``, ``ni[i] = (bin, parent, primitive, key)``; ``npos`` is
-    the heap position (-1 new, -2 closed). ``prims[p] = (dx, dy, dbin, reverse, turn)``."""
+    the heap position (-1 new, -2 closed). ``prims[p] = (dx, dy, dbin, reverse, turn, then
+    (dx, dy, dyaw) of each of its PI_NSUB intermediate poses)``."""
     h, w = cost.shape
     bins = pi[PI_BINS]
     gen = meta[M_GEN]
@@ -453,7 +542,9 @@ def search_chunk(cost: np.ndarray, blocks: np.ndarray,
         npos[n] = -2
         x, y, g, hn = nf[n, 0], nf[n, 1], nf[n, 2], nf[n, 3]
         k = int(ni[n, 0])
-        if ni[n, 3] == pi[PI_GOALKEY]:
+        if ni[n, 3] == pi[PI_GOALKEY] and _try_analytic(
+                cost, blocks, offs_any, counts_any, pi, pf, x, y, k, meta, fmeta, True):
+            # the goal's node: the last stretch to the exact goal pose, not the node's
             meta[M_RESULT] = n
             return FOUND_GOAL
         dgoal = math.hypot(x - pf[PF_GX], y - pf[PF_GY])
@@ -466,7 +557,8 @@ def search_chunk(cost: np.ndarray, blocks: np.ndarray,
         cd = min(meta[M_COUNTDOWN], desired) - 1
         if cd <= 0:
             cd = desired
-            if _try_analytic(cost, blocks, offs_any, counts_any, pi, pf, x, y, k, meta, fmeta):
+            if _try_analytic(cost, blocks, offs_any, counts_any, pi, pf, x, y, k, meta, fmeta,
+                             False):
                 meta[M_RESULT] = n
                 return FOUND_ANALYTIC
         meta[M_COUNTDOWN] = cd
@@ -487,6 +579,11 @@ def search_chunk(cost: np.ndarray, blocks: np.ndarray,
             nth = nk * _TWO_PI / bins + pf[PF_DELTA]
             kb = int(round(nth * nbins_any / _TWO_PI)) % nbins_any
             hit, cc = pose_collides(cost, blocks, offs_any, counts_any, pi, pf, nx, ny, nth, kb)
+            near = _near_end(pf, x, y)
+            if hit and near:
+                # motions near the ends: no table margin, so an end the exact check
+                # passes is not boxed in by the table's rounding
+                hit = pose_collides_exact(cost, pi, pf, nx, ny, nth)
             if hit:
                 continue
             raw = pf[PF_TRAVEL] * (pf[PF_REWARD] + pf[PF_COSTPEN] * min(cc, 252) / 252.0)
@@ -496,10 +593,15 @@ def search_chunk(cost: np.ndarray, blocks: np.ndarray,
                 tcost = raw * pf[PF_NONSTRAIGHT]
             else:
                 tcost = raw * (pf[PF_NONSTRAIGHT] + pf[PF_CHANGE])
-            if prims[p, 3] != 0.0:
+            if (prims[p, 3] != 0.0) != (pi[PI_FLIP] != 0):
                 tcost *= pf[PF_REVERSE]
+            if ni[n, 2] >= 0 and prims[p, 3] != prims[ni[n, 2], 3]:
+                tcost += pf[PF_CUSP]
             ng = g + tcost
             if j >= 0 and ng >= nf[j, 2]:
+                continue
+            if _sweep_hits(cost, blocks, offs_any, counts_any, prims, pi, pf, p, x, y, th,
+                           near):
                 continue
             hv = heuristic(nx, ny, nk, down, g2, gen2, closed2, pos2, heap2, keys2, meta,
                            table, pi, pf, tr, tc, scratch)

@@ -45,6 +45,9 @@ _SUB = 4            # sub-cell positions per axis of the footprint offset tables
 _ANY_FACTOR = 4     # heading bins of the any-heading table per search bin
 _BSHIFT = 4         # 16 x 16 cell blocks for the "nothing forbidden nearby" shortcut
 _CHUNK = 4096       # expansions between two clock checks
+#: Default cap of an analytic expansion's length, in turning radii (Nav2's 3.0 m at the
+#: Hunter's 1.31 m radius).
+_ANALYTIC_MAX_RADII = 2.3
 
 
 @dataclass(frozen=True)
@@ -60,17 +63,23 @@ class HybridAStarOptions:
     minimum_turning_radius: float | None = opt(None, gt=0.0, le=100.0,
                                                 doc="metres; None: the profile's")
     reverse_penalty: float = opt(2.0, ge=1.0, le=100.0)
+    cusp_penalty: float = opt(0.0, ge=0.0, le=1000.0, doc="ackernav extension: metres of travel "
+                              "a switch between forward and reverse costs (Nav2: none)")
     change_penalty: float = opt(0.0, ge=0.0, le=100.0)
     non_straight_penalty: float = opt(1.2, ge=1.0, le=100.0)
     cost_penalty: float = opt(2.0, ge=0.0, le=100.0)
     retrospective_penalty: float = opt(0.015, ge=0.0, le=1.0)
     analytic_expansion_ratio: float = opt(3.5, gt=0.0, le=1000.0)
-    analytic_expansion_max_length: float = opt(3.0, gt=0.0, le=1000.0)
+    analytic_expansion_max_length: float | None = opt(
+        None, gt=0.0, le=1000.0, doc=f"metres; None: {_ANALYTIC_MAX_RADII} turning radii")
     analytic_expansion_max_cost: int = opt(200, ge=0, le=255)
     analytic_expansion_max_cost_override: bool = opt(False)
     max_iterations: int = opt(1_000_000, gt=0)
     max_planning_time: float = opt(5.0, gt=0.0, le=3600.0)
-    tolerance: float = opt(0.25, ge=0.0, le=100.0)
+    tolerance: float = opt(0.0, ge=0.0, le=100.0, doc="metres; > 0: if the goal cannot be "
+                           "reached, return the path to the closest node within this distance "
+                           "(stats.status ends in '+tolerance' and stats.goal_error_m says how "
+                           "far off it ends); 0 (default): only the exact goal")
     allow_unknown: bool = opt(True)
     lookup_table_size: float = opt(20.0, gt=0.0, le=200.0)
     smooth_path: bool = opt(True)
@@ -82,6 +91,14 @@ class HybridAStarOptions:
                                         "heuristic weights turns / reversing by the penalties")
     node_cell_factor: int = opt(2, ge=1, le=8, doc="ackernav extension: search nodes "
                                 "(closed set) are this many costmap cells across (1 = Nav2)")
+    swept_check_step_cells: float = opt(0.5, gt=0.0, le=8.0, doc="ackernav extension: most "
+                                        "any body point moves between two poses the search "
+                                        "checks along a motion (cells); its footprint grows by "
+                                        "half of it, so the checks cover the swept area")
+    reverse_search: bool = opt(False, doc="ackernav extension: search from the goal back to "
+                               "the start (the path starts its search at the exact goal pose "
+                               "and its analytic connection lands on the start): for goals "
+                               "in tight slots")
     distance_heuristic_far_field: bool = opt(True, doc="ackernav extension: solve Reeds-Shepp "
                                              "exactly beyond the table (Nav2: Euclidean)")
 
@@ -95,17 +112,21 @@ class PlanStats:
     nodes: int = 0
     status: str = ""
     analytic: bool = False
+    reached_goal: bool = False
+    goal_error_m: float = math.nan
+    goal_yaw_error_rad: float = math.nan
     extra: dict[str, Any] = field(default_factory=dict)
 
 
-def centre_cost_threshold(costmap: Costmap2D, footprint: Footprint, allow_unknown: bool
-                          ) -> int:
-    """Centre-cell cost below which no forbidden cell can meet the footprint (0: none).
+def centre_cost_threshold(costmap: Costmap2D, footprint: Footprint, allow_unknown: bool,
+                          margin_m: float = 0.0) -> int:
+    """Centre-cell cost below which no forbidden cell can meet the footprint grown by
+    ``margin_m`` (0: none).
 
     Costs hold cell-centre distances, but the footprint centre lies anywhere in its cell and
     a lethal square reaches half a diagonal past its centre: so the circumscribed radius
     plus one cell diagonal (Nav2's threshold at the bare radius misses corner cells)."""
-    reach = footprint.circumscribed_radius_center_m + math.sqrt(2.0) * (
+    reach = footprint.circumscribed_radius_center_m + margin_m + math.sqrt(2.0) * (
         costmap.geometry.resolution_m)
     r_inf, k = costmap.inflation_radius_m, costmap.cost_scaling_factor
     if not r_inf >= reach or not k > 0.0:
@@ -135,6 +156,39 @@ def _footprint_offsets(half_length_cells: float, half_width_cells: float, bins: 
     return offs, counts
 
 
+def _sub_poses(prim: tuple[float, ...], r_c: float, angle: float, n_sub: int) -> list[float]:
+    """(dx, dy, dyaw) of ``n_sub`` poses evenly spaced strictly inside one primitive
+    ``(dx, dy, dbin, reverse, turn)`` (cells, radians), flattened."""
+    sign = -1.0 if prim[3] else 1.0
+    turn = prim[4]
+    out: list[float] = []
+    for j in range(1, n_sub + 1):
+        f = j / (n_sub + 1)
+        if turn == 0:
+            out += [prim[0] * f, 0.0, 0.0]
+        else:
+            a = angle * f
+            out += [sign * r_c * math.sin(a), turn * r_c * (1.0 - math.cos(a)),
+                    sign * turn * a]
+    return out
+
+
+def _reversed(path: Path) -> Path:
+    """The same curve driven the other way: poses in reverse order, each motion's
+    direction flipped, its curvature (the steering) kept."""
+    n = len(path)
+    poses = path.poses[::-1].copy()
+    direction = np.empty(n, np.int8)
+    curv = np.empty(n)
+    if n > 1:
+        direction[1:] = -path.direction[:0:-1]
+        curv[1:] = path.curvature[:0:-1]
+        direction[0], curv[0] = direction[1], curv[1]
+    else:
+        direction[:], curv[:] = path.direction, path.curvature
+    return Path(poses, direction, curv, path.frame_id)
+
+
 class HybridAStar:
     """Nav2-style Hybrid-A*; ``plan(costmap, start, goal) -> Path`` of base_link poses."""
 
@@ -150,6 +204,10 @@ class HybridAStar:
         if radius / res < 1.0:
             raise InvalidPlannerRequest(
                 f"costmap_resolution_m: {res} m is coarser than the turning radius {radius} m")
+        if o.reverse_search and o.tolerance > 0.0:
+            raise InvalidPlannerRequest(
+                "reverse_search: a search from the goal cannot end short of the start; "
+                "set tolerance to 0 or reverse_search to false")
         self.options = o
         self.profile = profile
         self.footprint = profile.footprint
@@ -168,12 +226,21 @@ class HybridAStar:
         prims = [(chord, 0.0, 0, 0, 0), (dx, dy, inc, 0, 1), (dx, -dy, -inc, 0, -1)]
         if self.reeds_shepp:
             prims += [(-chord, 0.0, 0, 1, 0), (-dx, dy, -inc, 1, 1), (-dx, -dy, inc, 1, -1)]
-        self._prims = np.array(prims, dtype=np.float64)
         fp = self.footprint
+        # Swept check: poses along each primitive close enough that no body point moves
+        # more than swept_check_step_cells between two of them (a point is at most r + the
+        # base_link circumscribed radius from the turning centre).
+        reach_c = r_c + fp.circumscribed_radius_base_m / res
+        sweep = o.swept_check_step_cells
+        n_sub = max(1, math.ceil(max(chord, angle * reach_c) / sweep - 1e-9)) - 1
+        self._prims = np.array([(*pr, *_sub_poses(pr, r_c, angle, n_sub)) for pr in prims],
+                               dtype=np.float64)
+        self._margin_cells = sweep / 2.0
         hl, hw = fp.length_m / 2.0 / res, fp.width_m / 2.0 / res
         self._hl, self._hw = hl, hw
+        m = self._margin_cells
         self._offs_any, self._counts_any = _footprint_offsets(
-            hl, hw, bins * _ANY_FACTOR, _SUB, math.pi / (bins * _ANY_FACTOR))
+            hl + m, hw + m, bins * _ANY_FACTOR, _SUB, math.pi / (bins * _ANY_FACTOR))
         aware = o.heuristic_penalty_aware and self.reeds_shepp
         w_turn = o.non_straight_penalty if aware else 1.0
         w_rev = o.reverse_penalty if aware else 1.0
@@ -194,11 +261,19 @@ class HybridAStar:
         self._pf[sk.PF_CHANGE] = o.change_penalty
         self._pf[sk.PF_REVERSE] = o.reverse_penalty
         self._pf[sk.PF_RATIO] = o.analytic_expansion_ratio
-        self._pf[sk.PF_MAXLEN] = o.analytic_expansion_max_length / res
+        max_len = (_ANALYTIC_MAX_RADII * radius if o.analytic_expansion_max_length is None
+                   else o.analytic_expansion_max_length)
+        self._pf[sk.PF_MAXLEN] = max_len / res
+        self._pf[sk.PF_ASTEP] = sweep / reach_c
         self._pf[sk.PF_MAXCOST] = o.analytic_expansion_max_cost
         self._pf[sk.PF_TOL] = o.tolerance / res
         self._pf[sk.PF_OFF] = fp.center_offset_m / res
-        self._pf[sk.PF_RAD] = math.hypot(hl, hw) + 1.0
+        self._pf[sk.PF_RAD] = math.hypot(hl + m, hw + m) + 1.0
+        self._pf[sk.PF_HL], self._pf[sk.PF_HW] = hl + m, hw + m
+        self._pf[sk.PF_CUSP] = o.cusp_penalty / res
+        # tables' margins are dropped (exact cell-by-cell checks) within one circumscribed
+        # radius of either end, where tight requests are tight
+        self._pf[sk.PF_NEAR2] = (fp.circumscribed_radius_base_m / res) ** 2
         self._pi[sk.PI_BINS] = bins
         self._pi[sk.PI_SUB] = _SUB
         self._pi[sk.PI_BSHIFT] = _BSHIFT
@@ -209,11 +284,18 @@ class HybridAStar:
         self._pi[sk.PI_HALF] = (self._table.shape[1] - 1)
         self._pi[sk.PI_BINS_ANY] = bins * _ANY_FACTOR
         self._pi[sk.PI_CELL] = o.node_cell_factor
+        self._pi[sk.PI_NSUB] = n_sub
         self._cache: _CostmapCache | None = None
         self._delta = 0.0
         self._gen = 0
         self._pool: dict[str, NDArray[Any]] = {}
         self._grid2: dict[str, NDArray[Any]] = {}
+
+    @property
+    def sweep_margin_m(self) -> float:
+        """How much the search's footprint checks grow the footprint (m): a costmap's
+        inflation must reach the circumscribed radius plus this for the centre-cost shortcut."""
+        return self._margin_cells * self.options.costmap_resolution_m
 
     # ---- request checks ----------------------------------------------------------------
     def _as_pose(self, p: Pose2D | ArrayLike, what: str) -> NDArray[np.float64]:
@@ -229,7 +311,8 @@ class HybridAStar:
 
     def _costmap_cache(self, costmap: Costmap2D) -> _CostmapCache:
         if self._cache is None or self._cache.costmap is not costmap:
-            thresh = centre_cost_threshold(costmap, self.footprint, self.options.allow_unknown)
+            thresh = centre_cost_threshold(costmap, self.footprint, self.options.allow_unknown,
+                                           self._margin_cells * costmap.geometry.resolution_m)
             self._cache = _CostmapCache(costmap, self.options.allow_unknown, thresh)
         return self._cache
 
@@ -335,6 +418,31 @@ class HybridAStar:
         s = self._as_pose(start, "start")
         gpose = self._as_pose(goal, "goal")
         self._check(costmap, s, gpose)
+        if o.reverse_search:
+            path = _reversed(self._search(costmap, gpose, s, t0, True))
+        else:
+            path = self._search(costmap, s, gpose, t0, False)
+        if o.smooth_path and len(path) > 2:
+            from ackernav.planning.smoother import smooth
+
+            path = smooth(path, costmap, self.footprint, min_radius_m=self.radius_m,
+                          allow_unknown=o.allow_unknown)
+        end = path.poses[-1]
+        self.stats.goal_error_m = float(math.hypot(end[0] - gpose[0], end[1] - gpose[1]))
+        self.stats.goal_yaw_error_rad = abs(math.remainder(float(end[2] - gpose[2]),
+                                                           2.0 * math.pi))
+        self.stats.planning_ms = (time.perf_counter() - t0) * 1e3
+        if len(path) > 1:
+            # The first pose has no arriving motion; give it the curvature the path leaves
+            # with, so a controller starting on it steers right away.
+            path.curvature[0] = path.curvature[1]
+        return path
+
+    def _search(self, costmap: Costmap2D, s: NDArray[np.float64], gpose: NDArray[np.float64],
+                t0: float, flip: bool) -> Path:
+        """The search from ``s`` to ``gpose`` (``flip``: costs as if the path were driven
+        backwards, the search running from the goal to the start)."""
+        o = self.options
         cache = self._costmap_cache(costmap)
         g = costmap.geometry
         res = g.resolution_m
@@ -345,9 +453,11 @@ class HybridAStar:
         delta = s[2] - round(s[2] / self._bin) * self._bin
         gk = round((gpose[2] - delta) / self._bin) % bins
         pf, pi = self._pf.copy(), self._pi.copy()
+        pi[sk.PI_FLIP] = int(flip)
         pf[sk.PF_DELTA] = delta
         self._delta = delta
         pf[sk.PF_GX], pf[sk.PF_GY], pf[sk.PF_GT] = gx, gy, gpose[2]
+        pf[sk.PF_SX], pf[sk.PF_SY] = sx, sy
         pi[sk.PI_GOALKEY] = sk.node_key(gx, gy, gk, g.width, bins, o.node_cell_factor)
         pi[sk.PI_THRESH] = cache.thresh
         self._gen += 1
@@ -413,7 +523,7 @@ class HybridAStar:
         if status in (sk.FOUND_GOAL, sk.FOUND_ANALYTIC):
             path = self._reconstruct(int(meta[sk.M_RESULT]), costmap, s, gpose, status, meta,
                                      fmeta)
-        elif meta[sk.M_TOLNODE] >= 0:
+        elif o.tolerance > 0.0 and meta[sk.M_TOLNODE] >= 0:
             self.stats.status += "+tolerance"
             path = self._reconstruct(int(meta[sk.M_TOLNODE]), costmap, s, gpose, -1, meta, fmeta)
         elif status == -1:
@@ -424,17 +534,8 @@ class HybridAStar:
             raise NoValidPathCouldBeFound(
                 f"search {self.stats.status} after {self.stats.expansions} expansions "
                 f"(max_iterations {o.max_iterations})")
-        if o.smooth_path and len(path) > 2:
-            from ackernav.planning.smoother import smooth
-
-            path = smooth(path, costmap, self.footprint, min_radius_m=self.radius_m,
-                          allow_unknown=o.allow_unknown)
-        self.stats.analytic = status == sk.FOUND_ANALYTIC
-        self.stats.planning_ms = (time.perf_counter() - t0) * 1e3
-        if len(path) > 1:
-            # The first pose has no arriving motion; give it the curvature the path leaves
-            # with, so a controller starting on it steers right away.
-            path.curvature[0] = path.curvature[1]
+        self.stats.analytic = status in (sk.FOUND_GOAL, sk.FOUND_ANALYTIC)
+        self.stats.reached_goal = self.stats.analytic
         return path
 
     def _reconstruct(self, node: int, costmap: Costmap2D, start: NDArray[np.float64],
@@ -461,7 +562,7 @@ class HybridAStar:
         if len(idx) > 1:
             direction[0] = direction[1]
         parts_p, parts_d, parts_k = [poses], [direction], [curv]
-        if status == sk.FOUND_ANALYTIC:
+        if status in (sk.FOUND_GOAL, sk.FOUND_ANALYTIC):
             word = int(meta[sk.M_WORD])
             if self.reeds_shepp:
                 letters = RS_WORDS[word]
@@ -469,7 +570,8 @@ class HybridAStar:
                 letters = np.full(5, 9, np.int8)
                 letters[:3] = DUBINS_WORDS[word]
             r = self.radius_m
-            rel, dirs, lets = integrate_word(letters, fmeta[sk.F_LEN:sk.F_LEN + 5].copy(), res / r)
+            rel, dirs, lets = integrate_word(letters, fmeta[sk.F_LEN:sk.F_LEN + 5].copy(),
+                                             res / r)
             x0, y0, t0 = poses[-1]
             c, s = math.cos(t0), math.sin(t0)
             ap = np.empty((len(rel) - 1, 3))
