@@ -85,20 +85,22 @@ def test_search_never_jumps_a_thin_wall(profile) -> None:  # type: ignore[no-unt
 
 
 def test_tolerance_is_opt_in_and_reports_the_miss(profile) -> None:  # type: ignore[no-untyped-def]
+    """The goal lies in a pocket behind a gap a point passes but the footprint does not:
+    no path reaches it; only with a tolerance does a path come back, saying how far off."""
     from ackernav.planning.hybrid_astar import HybridAStar, HybridAStarOptions
     from tests.planning.test_hybrid_astar import bordered, make_costmap
 
     occ = bordered(120, 200)
-    occ[40:120, 150] = True       # the goal lies in a pocket the footprint cannot turn in
+    occ[40:, 150] = True
     occ[40, 150:] = True
+    occ[70:85, 150] = False        # a 0.75 m gap: the 0.745 m wide body (+ margins) sticks
     cm = make_costmap(occ)
     goal = (8.7, 4.5, math.pi / 2)
-    strict = HybridAStar(HybridAStarOptions(lookup_table_size=4.0, max_iterations=20_000),
-                         profile)
+    kw = {"lookup_table_size": 4.0, "max_iterations": 100_000}
+    strict = HybridAStar(HybridAStarOptions(**kw), profile)  # type: ignore[arg-type]
     with pytest.raises(E.PlannerError):
         strict.plan(cm, (2.0, 2.0, 0.0), goal)
-    loose = HybridAStar(HybridAStarOptions(lookup_table_size=4.0, max_iterations=20_000,
-                                           tolerance=2.0), profile)
+    loose = HybridAStar(HybridAStarOptions(**kw, tolerance=2.0), profile)  # type: ignore[arg-type]
     path = loose.plan(cm, (2.0, 2.0, 0.0), goal)
     assert loose.stats.status.endswith("+tolerance")
     assert not loose.stats.reached_goal
