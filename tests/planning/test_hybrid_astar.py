@@ -207,7 +207,7 @@ def test_exact_cell_check_matches_the_reference(planner: HybridAStar) -> None:
     """The cell-by-cell check near the ends agrees with the plain footprint check of the
     footprint grown by the sweep margin."""
     from ackernav.geometry.footprint import Footprint
-    from ackernav.planning import _search_kernels as sk
+    from ackernav.planning import _collision_kernels as ck
     from ackernav.planning.smoother import footprint_free
 
     rng = np.random.default_rng(1)
@@ -219,7 +219,7 @@ def test_exact_cell_check_matches_the_reference(planner: HybridAStar) -> None:
     poses = np.column_stack([rng.uniform(0.8, 3.2, 2000), rng.uniform(0.8, 3.2, 2000),
                              rng.uniform(-3.0, 3.0, 2000)])
     ref = ~footprint_free(cm, grown, poses)
-    got = np.array([sk.pose_collides_exact(cm.data, planner._pi, planner._pf, x / 0.05, y / 0.05,
+    got = np.array([ck.pose_collides_exact(cm.data, planner._pi, planner._pf, x / 0.05, y / 0.05,
                                            t) for x, y, t in poses])
     assert 200 < int(ref.sum()) < 1800
     assert int((got != ref).sum()) <= 0.01 * len(poses)

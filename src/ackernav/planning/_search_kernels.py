@@ -11,12 +11,66 @@ import math
 import numpy as np
 from numba import njit
 
+from ackernav.planning._collision_kernels import (
+    bad_cost,
+    near_end,
+    pose_collides,
+    pose_collides_exact,
+    sweep_hits,
+)
 from ackernav.planning._kernels import (
     RS_WORDS,
     dubins_solve,
     integrate_word,
     rs_solve,
     rs_weighted_length,
+)
+from ackernav.planning._params import (
+    F_CLOSEST,
+    F_LEN,
+    F_TOLDIST,
+    M_COUNTDOWN,
+    M_GEN,
+    M_HEAP,
+    M_HEAP2,
+    M_ITER,
+    M_NODES,
+    M_RESULT,
+    M_TOLNODE,
+    M_WORD,
+    PF_ASTEP,
+    PF_CHANGE,
+    PF_COSTPEN,
+    PF_CUSP,
+    PF_DELTA,
+    PF_GT,
+    PF_GX,
+    PF_GY,
+    PF_HSCALE,
+    PF_HWEIGHT,
+    PF_MAXCOST,
+    PF_MAXLEN,
+    PF_NONSTRAIGHT,
+    PF_OFF,
+    PF_R,
+    PF_RATIO,
+    PF_REVERSE,
+    PF_REWARD,
+    PF_TOL,
+    PF_TRAVEL,
+    PF_WREV,
+    PF_WTURN,
+    PI_BINS,
+    PI_BINS_ANY,
+    PI_CELL,
+    PI_FAR,
+    PI_FLIP,
+    PI_GOALKEY,
+    PI_HALF,
+    PI_MAXIT,
+    PI_OVERRIDE,
+    PI_RS,
+    PI_UNKNOWN,
 )
 
 __all__ = [
@@ -42,34 +96,6 @@ MAX_ITERATIONS = 4
 _SQRT2 = math.sqrt(2.0)
 _TWO_PI = 2.0 * math.pi
 
-# Layout of the float parameter vector ``pf``.
-PF_R, PF_TRAVEL, PF_REWARD, PF_COSTPEN, PF_NONSTRAIGHT, PF_CHANGE, PF_REVERSE = range(7)
-PF_RATIO, PF_MAXLEN, PF_MAXCOST, PF_TOL, PF_OFF, PF_RAD, PF_GX, PF_GY, PF_GT = range(7, 16)
-PF_HWEIGHT = 17  # multiplies the heuristic (1: Nav2's)
-PF_DELTA = 16  # heading of bin k: k * 2 pi / bins + delta (the start's heading is a bin)
-PF_WTURN, PF_WREV, PF_HSCALE = 18, 19, 20  # far-field RS weights, scale of the RS heuristic
-PF_ASTEP = 21  # sample step (radii) along an analytic expansion: the swept-check spacing
-PF_HL, PF_HW = 22, 23  # half length / width (cells) of the grown footprint, exact checks
-PF_CUSP = 24  # cost (cells) of a switch between forward and reverse
-PF_SX, PF_SY, PF_NEAR2 = 25, 26, 27  # search root; squared reach (cells) of the exact checks
-N_PF = 28
-# Layout of the integer parameter vector ``pi``.
-PI_BINS, PI_SUB, PI_BSHIFT, PI_UNKNOWN, PI_RS, PI_GOALKEY, PI_MAXIT, PI_OVERRIDE = range(8)
-PI_THRESH, PI_HALF, PI_BINS_ANY, PI_FAR = 8, 9, 10, 11
-PI_CELL = 12  # node (closed-set) cells are PI_CELL x PI_CELL costmap cells
-PI_NSUB = 13  # intermediate poses per primitive checked between its ends (swept check)
-PI_FLIP = 14  # 1: the search runs from the goal, so its forward motions are driven reversing
-N_PI = 15
-# Layout of the int64 state vector ``meta``.
-M_NODES, M_HEAP, M_ITER, M_GEN, M_COUNTDOWN, M_RESULT, M_TOLNODE, M_WORD, M_HEAP2 = range(9)
-# Layout of the float state vector ``fmeta``: closest h, best tolerance distance, 5 lengths.
-F_CLOSEST, F_TOLDIST, F_LEN = 0, 1, 2
-
-
-@njit(cache=True)
-def _bad(c: int, allow_unknown: bool) -> bool:
-    return c == 254 or (c == 255 and not allow_unknown)
-
 
 @njit(cache=True)
 def _blocked2(c: int, allow_unknown: bool) -> bool:
@@ -93,7 +119,7 @@ def downsample_and_blocks(cost: np.ndarray, allow_unknown: bool, bshift: int
             v = cost[r, c]
             if v < down[r >> 1, c >> 1] or (v == 255 and down[r >> 1, c >> 1] == 255):
                 down[r >> 1, c >> 1] = v
-            if _bad(v, allow_unknown):
+            if bad_cost(v, allow_unknown):
                 blocks[r >> bshift, c >> bshift] = True
     return down, blocks
 
@@ -102,99 +128,6 @@ def downsample_and_blocks(cost: np.ndarray, allow_unknown: bool, bshift: int
 def node_key(x: float, y: float, k: int, w: int, bins: int, cell: int) -> int:
     """Closed-set key of the pose (x, y) cells, heading bin k, in node cells of ``cell``."""
     return ((int(y) // cell) * w + int(x) // cell) * bins + k
-
-
-@njit(cache=True)
-def pose_collides(cost: np.ndarray, blocks: np.ndarray, offs: np.ndarray, counts: np.ndarray,
-                  pi: np.ndarray, pf: np.ndarray, x: float, y: float, th: float, kbin: int
-                  ) -> tuple[bool, int]:
-    """(collides, centre cost) of the footprint at base_link (x, y, th), offsets of bin kbin."""
-    h, w = cost.shape
-    allow_unknown = pi[PI_UNKNOWN] != 0
-    cx = x + pf[PF_OFF] * math.cos(th)
-    cy = y + pf[PF_OFF] * math.sin(th)
-    if not (cx >= 0.0 and cy >= 0.0 and cx < w and cy < h):
-        return True, 255
-    col = int(cx)
-    row = int(cy)
-    c = int(cost[row, col])
-    if 253 <= c <= 254 or (c == 255 and not allow_unknown):
-        return True, c
-    rad = pf[PF_RAD]
-    r0, r1 = math.floor(cy - rad), math.floor(cy + rad)
-    c0, c1 = math.floor(cx - rad), math.floor(cx + rad)
-    if r0 >= 0 and c0 >= 0 and r1 < h and c1 < w:
-        # the shortcuts hold only where the whole footprint lies inside the grid
-        if c < pi[PI_THRESH]:
-            return False, c
-        bshift = pi[PI_BSHIFT]
-        hit = False
-        for br in range(r0 >> bshift, (r1 >> bshift) + 1):
-            for bc in range(c0 >> bshift, (c1 >> bshift) + 1):
-                if blocks[br, bc]:
-                    hit = True
-        if not hit:
-            return False, c
-    sub = pi[PI_SUB]
-    sx = min(int((cx - col) * sub), sub - 1)
-    sy = min(int((cy - row) * sub), sub - 1)
-    idx = (kbin * sub + sy) * sub + sx
-    for k in range(counts[idx]):
-        rr = row + offs[idx, k, 0]
-        cc = col + offs[idx, k, 1]
-        if rr < 0 or cc < 0 or rr >= h or cc >= w:
-            return True, 255
-        if _bad(cost[rr, cc], allow_unknown):
-            return True, int(cost[rr, cc])
-    return False, c
-
-
-@njit(cache=True)
-def _strip_span(xs: np.ndarray, ys: np.ndarray, y0: float, y1: float) -> tuple[float, float]:
-    """x-range of the convex polygon (xs, ys) within the strip y0 <= y <= y1 (lo > hi: none)."""
-    lo, hi = np.inf, -np.inf
-    n = xs.shape[0]
-    for i in range(n):
-        ax, ay = xs[i], ys[i]
-        bx, by = xs[(i + 1) % n], ys[(i + 1) % n]
-        if y0 <= ay <= y1:
-            lo, hi = min(lo, ax), max(hi, ax)
-        for yy in (y0, y1):
-            if (ay - yy) * (by - yy) < 0.0:
-                xx = ax + (yy - ay) * (bx - ax) / (by - ay)
-                lo, hi = min(lo, xx), max(hi, xx)
-    return lo, hi
-
-
-@njit(cache=True)
-def pose_collides_exact(cost: np.ndarray, pi: np.ndarray, pf: np.ndarray, x: float, y: float,
-                        th: float) -> bool:
-    """The grown footprint at base_link (x, y, th) meets a forbidden cell (or leaves the
-    grid), tested row by row on the cells it meets: no table's sub-cell or heading margin."""
-    h, w = cost.shape
-    allow_unknown = pi[PI_UNKNOWN] != 0
-    c, s = math.cos(th), math.sin(th)
-    cx = x + pf[PF_OFF] * c
-    cy = y + pf[PF_OFF] * s
-    hl, hw = pf[PF_HL], pf[PF_HW]
-    xs = np.empty(4)
-    ys = np.empty(4)
-    for i, (a, b) in enumerate(((-hl, -hw), (hl, -hw), (hl, hw), (-hl, hw))):
-        xs[i] = cx + c * a - s * b
-        ys[i] = cy + s * a + c * b
-    for r in range(math.floor(ys.min()), math.floor(ys.max()) + 1):
-        lo, hi = _strip_span(xs, ys, max(float(r), ys.min()), min(r + 1.0, ys.max()))
-        if lo > hi:
-            continue
-        if r < 0 or r >= h:
-            return True
-        q0, q1 = math.floor(lo), math.floor(hi)
-        if q0 < 0 or q1 >= w:
-            return True
-        for q in range(q0, q1 + 1):
-            if _bad(cost[r, q], allow_unknown):
-                return True
-    return False
 
 
 # ---- indexed binary heap (min) ------------------------------------------------------------
@@ -470,7 +403,7 @@ def _try_analytic(cost: np.ndarray, blocks: np.ndarray, offs: np.ndarray,
         pt = th + poses[i, 2]
         kb = int(round(pt * pi[PI_BINS_ANY] / _TWO_PI)) % pi[PI_BINS_ANY]
         hit, cc = pose_collides(cost, blocks, offs, counts, pi, pf, px, py, pt, kb)
-        if hit and _near_end(pf, px, py):
+        if hit and near_end(pf, px, py):
             hit = pose_collides_exact(cost, pi, pf, px, py, pt)
         if hit:
             return False
@@ -480,36 +413,6 @@ def _try_analytic(cost: np.ndarray, blocks: np.ndarray, offs: np.ndarray,
     fmeta[F_LEN:F_LEN + 5] = lengths
     meta[M_WORD] = int(sol[1])
     return True
-
-
-@njit(cache=True)
-def _near_end(pf: np.ndarray, x: float, y: float) -> bool:
-    """Within the exact-check reach of the search's root or its target: where the ends of a
-    tight request lie, a table hit is re-tested cell by cell."""
-    ds = (x - pf[PF_SX]) ** 2 + (y - pf[PF_SY]) ** 2
-    dg = (x - pf[PF_GX]) ** 2 + (y - pf[PF_GY]) ** 2
-    return min(ds, dg) <= pf[PF_NEAR2]
-
-
-@njit(cache=True)
-def _sweep_hits(cost: np.ndarray, blocks: np.ndarray, offs: np.ndarray, counts: np.ndarray,
-                prims: np.ndarray, pi: np.ndarray, pf: np.ndarray, p: int, x: float, y: float,
-                th: float, exact: bool) -> bool:
-    """True if a pose between the ends of primitive ``p`` from (x, y, th) collides
-    (``exact``: a table hit is re-tested cell by cell)."""
-    c, s = math.cos(th), math.sin(th)
-    nb = pi[PI_BINS_ANY]
-    for j in range(pi[PI_NSUB]):
-        lx, ly, dt = prims[p, 5 + 3 * j], prims[p, 6 + 3 * j], prims[p, 7 + 3 * j]
-        pt = th + dt
-        px, py = x + c * lx - s * ly, y + s * lx + c * ly
-        kb = int(round(pt * nb / _TWO_PI)) % nb
-        hit, _ = pose_collides(cost, blocks, offs, counts, pi, pf, px, py, pt, kb)
-        if hit and exact:
-            hit = pose_collides_exact(cost, pi, pf, px, py, pt)
-        if hit:
-            return True
-    return False
 
 
 @njit(cache=True)
@@ -579,7 +482,7 @@ def search_chunk(cost: np.ndarray, blocks: np.ndarray,
             nth = nk * _TWO_PI / bins + pf[PF_DELTA]
             kb = int(round(nth * nbins_any / _TWO_PI)) % nbins_any
             hit, cc = pose_collides(cost, blocks, offs_any, counts_any, pi, pf, nx, ny, nth, kb)
-            near = _near_end(pf, x, y)
+            near = near_end(pf, x, y)
             if hit and near:
                 # motions near the ends: no table margin, so an end the exact check
                 # passes is not boxed in by the table's rounding
@@ -600,7 +503,7 @@ def search_chunk(cost: np.ndarray, blocks: np.ndarray,
             ng = g + tcost
             if j >= 0 and ng >= nf[j, 2]:
                 continue
-            if _sweep_hits(cost, blocks, offs_any, counts_any, prims, pi, pf, p, x, y, th,
+            if sweep_hits(cost, blocks, offs_any, counts_any, prims, pi, pf, p, x, y, th,
                            near):
                 continue
             hv = heuristic(nx, ny, nk, down, g2, gen2, closed2, pos2, heap2, keys2, meta,

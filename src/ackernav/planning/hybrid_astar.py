@@ -23,6 +23,7 @@ from ackernav.geometry.footprint import Footprint
 from ackernav.geometry.se2 import Pose2D
 from ackernav.maps.grid import Costmap2D
 from ackernav.maps.inflation import inflation_cost
+from ackernav.planning import _params as kp
 from ackernav.planning import _search_kernels as sk
 from ackernav.planning._footprint_cells import footprint_cells_at, footprint_offsets
 from ackernav.planning._kernels import DUBINS_WORDS, RS_WORDS, integrate_word
@@ -246,45 +247,45 @@ class HybridAStar:
         w_rev = o.reverse_penalty if aware else 1.0
         self._table = distance_table(self.reeds_shepp, radius, res, bins, o.lookup_table_size,
                                      w_turn, w_rev)
-        self._pf = np.zeros(sk.N_PF)
-        self._pi = np.zeros(sk.N_PI, np.int64)
-        self._pf[sk.PF_WTURN] = w_turn
-        self._pf[sk.PF_WREV] = w_rev
-        self._pf[sk.PF_HSCALE] = (1.0 - o.retrospective_penalty) if aware else 1.0
-        self._pi[sk.PI_FAR] = int(o.distance_heuristic_far_field)
-        self._pf[sk.PF_R] = r_c
-        self._pf[sk.PF_HWEIGHT] = o.heuristic_weight
-        self._pf[sk.PF_TRAVEL] = chord
-        self._pf[sk.PF_REWARD] = 1.0 - o.retrospective_penalty
-        self._pf[sk.PF_COSTPEN] = o.cost_penalty
-        self._pf[sk.PF_NONSTRAIGHT] = o.non_straight_penalty
-        self._pf[sk.PF_CHANGE] = o.change_penalty
-        self._pf[sk.PF_REVERSE] = o.reverse_penalty
-        self._pf[sk.PF_RATIO] = o.analytic_expansion_ratio
+        self._pf = np.zeros(kp.N_PF)
+        self._pi = np.zeros(kp.N_PI, np.int64)
+        self._pf[kp.PF_WTURN] = w_turn
+        self._pf[kp.PF_WREV] = w_rev
+        self._pf[kp.PF_HSCALE] = (1.0 - o.retrospective_penalty) if aware else 1.0
+        self._pi[kp.PI_FAR] = int(o.distance_heuristic_far_field)
+        self._pf[kp.PF_R] = r_c
+        self._pf[kp.PF_HWEIGHT] = o.heuristic_weight
+        self._pf[kp.PF_TRAVEL] = chord
+        self._pf[kp.PF_REWARD] = 1.0 - o.retrospective_penalty
+        self._pf[kp.PF_COSTPEN] = o.cost_penalty
+        self._pf[kp.PF_NONSTRAIGHT] = o.non_straight_penalty
+        self._pf[kp.PF_CHANGE] = o.change_penalty
+        self._pf[kp.PF_REVERSE] = o.reverse_penalty
+        self._pf[kp.PF_RATIO] = o.analytic_expansion_ratio
         max_len = (_ANALYTIC_MAX_RADII * radius if o.analytic_expansion_max_length is None
                    else o.analytic_expansion_max_length)
-        self._pf[sk.PF_MAXLEN] = max_len / res
-        self._pf[sk.PF_ASTEP] = sweep / reach_c
-        self._pf[sk.PF_MAXCOST] = o.analytic_expansion_max_cost
-        self._pf[sk.PF_TOL] = o.tolerance / res
-        self._pf[sk.PF_OFF] = fp.center_offset_m / res
-        self._pf[sk.PF_RAD] = math.hypot(hl + m, hw + m) + 1.0
-        self._pf[sk.PF_HL], self._pf[sk.PF_HW] = hl + m, hw + m
-        self._pf[sk.PF_CUSP] = o.cusp_penalty / res
+        self._pf[kp.PF_MAXLEN] = max_len / res
+        self._pf[kp.PF_ASTEP] = sweep / reach_c
+        self._pf[kp.PF_MAXCOST] = o.analytic_expansion_max_cost
+        self._pf[kp.PF_TOL] = o.tolerance / res
+        self._pf[kp.PF_OFF] = fp.center_offset_m / res
+        self._pf[kp.PF_RAD] = math.hypot(hl + m, hw + m) + 1.0
+        self._pf[kp.PF_HL], self._pf[kp.PF_HW] = hl + m, hw + m
+        self._pf[kp.PF_CUSP] = o.cusp_penalty / res
         # tables' margins are dropped (exact cell-by-cell checks) within one circumscribed
         # radius of either end, where tight requests are tight
-        self._pf[sk.PF_NEAR2] = (fp.circumscribed_radius_base_m / res) ** 2
-        self._pi[sk.PI_BINS] = bins
-        self._pi[sk.PI_SUB] = _SUB
-        self._pi[sk.PI_BSHIFT] = _BSHIFT
-        self._pi[sk.PI_UNKNOWN] = int(o.allow_unknown)
-        self._pi[sk.PI_RS] = int(self.reeds_shepp)
-        self._pi[sk.PI_MAXIT] = o.max_iterations
-        self._pi[sk.PI_OVERRIDE] = int(o.analytic_expansion_max_cost_override)
-        self._pi[sk.PI_HALF] = (self._table.shape[1] - 1)
-        self._pi[sk.PI_BINS_ANY] = bins * _ANY_FACTOR
-        self._pi[sk.PI_CELL] = o.node_cell_factor
-        self._pi[sk.PI_NSUB] = n_sub
+        self._pf[kp.PF_NEAR2] = (fp.circumscribed_radius_base_m / res) ** 2
+        self._pi[kp.PI_BINS] = bins
+        self._pi[kp.PI_SUB] = _SUB
+        self._pi[kp.PI_BSHIFT] = _BSHIFT
+        self._pi[kp.PI_UNKNOWN] = int(o.allow_unknown)
+        self._pi[kp.PI_RS] = int(self.reeds_shepp)
+        self._pi[kp.PI_MAXIT] = o.max_iterations
+        self._pi[kp.PI_OVERRIDE] = int(o.analytic_expansion_max_cost_override)
+        self._pi[kp.PI_HALF] = (self._table.shape[1] - 1)
+        self._pi[kp.PI_BINS_ANY] = bins * _ANY_FACTOR
+        self._pi[kp.PI_CELL] = o.node_cell_factor
+        self._pi[kp.PI_NSUB] = n_sub
         self._cache: _CostmapCache | None = None
         self._delta = 0.0
         self._gen = 0
@@ -339,8 +340,8 @@ class HybridAStar:
         cache = self._costmap_cache(costmap)
         g = costmap.geometry
         pi = self._pi.copy()
-        pi[sk.PI_THRESH] = cache.thresh
-        nb = int(pi[sk.PI_BINS_ANY])
+        pi[kp.PI_THRESH] = cache.thresh
+        nb = int(pi[kp.PI_BINS_ANY])
         out = np.empty(len(p), np.bool_)
         for i, (x, y, th) in enumerate(p):
             kb = round(th * nb / (2.0 * math.pi)) % nb
@@ -453,13 +454,13 @@ class HybridAStar:
         delta = s[2] - round(s[2] / self._bin) * self._bin
         gk = round((gpose[2] - delta) / self._bin) % bins
         pf, pi = self._pf.copy(), self._pi.copy()
-        pi[sk.PI_FLIP] = int(flip)
-        pf[sk.PF_DELTA] = delta
+        pi[kp.PI_FLIP] = int(flip)
+        pf[kp.PF_DELTA] = delta
         self._delta = delta
-        pf[sk.PF_GX], pf[sk.PF_GY], pf[sk.PF_GT] = gx, gy, gpose[2]
-        pf[sk.PF_SX], pf[sk.PF_SY] = sx, sy
-        pi[sk.PI_GOALKEY] = sk.node_key(gx, gy, gk, g.width, bins, o.node_cell_factor)
-        pi[sk.PI_THRESH] = cache.thresh
+        pf[kp.PF_GX], pf[kp.PF_GY], pf[kp.PF_GT] = gx, gy, gpose[2]
+        pf[kp.PF_SX], pf[kp.PF_SY] = sx, sy
+        pi[kp.PI_GOALKEY] = sk.node_key(gx, gy, gk, g.width, bins, o.node_cell_factor)
+        pi[kp.PI_THRESH] = cache.thresh
         self._gen += 1
         gen = self._gen
         self._ensure_pool(1 << 16)
@@ -467,15 +468,15 @@ class HybridAStar:
         p, q = self._pool, self._grid2
         w2 = cache.down.shape[1]
         meta = np.zeros(9, np.int64)
-        meta[sk.M_GEN] = gen
-        meta[sk.M_COUNTDOWN] = 1 << 30
-        meta[sk.M_RESULT] = -1
-        meta[sk.M_TOLNODE] = -1
+        meta[kp.M_GEN] = gen
+        meta[kp.M_COUNTDOWN] = 1 << 30
+        meta[kp.M_RESULT] = -1
+        meta[kp.M_TOLNODE] = -1
         fmeta = np.zeros(7)
-        fmeta[sk.F_CLOSEST] = np.inf
-        fmeta[sk.F_TOLDIST] = np.inf
+        fmeta[kp.F_CLOSEST] = np.inf
+        fmeta[kp.F_TOLDIST] = np.inf
         # 2D search starts at the goal, aims at the start
-        off = self._pf[sk.PF_OFF]
+        off = self._pf[kp.PF_OFF]
         gcx, gcy = gx + off * math.cos(gpose[2]), gy + off * math.sin(gpose[2])
         scx, scy = sx + off * math.cos(s[2]), sy + off * math.sin(s[2])
         goal2 = (int(gcy) >> 1) * w2 + (int(gcx) >> 1)
@@ -485,7 +486,7 @@ class HybridAStar:
         q["heap2"][0] = goal2
         q["keys2"][0] = 0.0
         q["pos2"][goal2] = 0
-        meta[sk.M_HEAP2] = 1
+        meta[kp.M_HEAP2] = 1
         hs = sk.heuristic(sx, sy, k0, cache.down, q["g2"], q["gen2"], q["closed2"], q["pos2"],
                           q["heap2"], q["keys2"], meta, self._table, pi, pf,
                           int(target2[0]), int(target2[1]), np.empty(9))
@@ -500,12 +501,12 @@ class HybridAStar:
         p["heap"][0] = 0
         p["hk"][0] = hs
         sk._hash_put(p["hkeys"], p["hvals"], p["hgen"], gen, key0, 0)
-        meta[sk.M_NODES] = 1
-        meta[sk.M_HEAP] = 1
+        meta[kp.M_NODES] = 1
+        meta[kp.M_HEAP] = 1
         status = sk.RUNNING
         n_prims = self._prims.shape[0]
         while status == sk.RUNNING:
-            self._ensure_pool(int(meta[sk.M_NODES]) + n_prims * _CHUNK + 1)
+            self._ensure_pool(int(meta[kp.M_NODES]) + n_prims * _CHUNK + 1)
             p = self._pool
             status = sk.search_chunk(
                 cache.cost, cache.blocks, self._offs_any,
@@ -515,17 +516,17 @@ class HybridAStar:
                 meta, fmeta, _CHUNK)
             if status == sk.RUNNING and time.perf_counter() - t0 > o.max_planning_time:
                 status = -1
-        self.stats.expansions = int(meta[sk.M_ITER])
-        self.stats.nodes = int(meta[sk.M_NODES])
+        self.stats.expansions = int(meta[kp.M_ITER])
+        self.stats.nodes = int(meta[kp.M_NODES])
         names = {sk.FOUND_GOAL: "goal", sk.FOUND_ANALYTIC: "analytic", sk.EXHAUSTED: "exhausted",
                  sk.MAX_ITERATIONS: "max_iterations", -1: "timed_out"}
         self.stats.status = names[status]
         if status in (sk.FOUND_GOAL, sk.FOUND_ANALYTIC):
-            path = self._reconstruct(int(meta[sk.M_RESULT]), costmap, s, gpose, status, meta,
+            path = self._reconstruct(int(meta[kp.M_RESULT]), costmap, s, gpose, status, meta,
                                      fmeta)
-        elif o.tolerance > 0.0 and meta[sk.M_TOLNODE] >= 0:
+        elif o.tolerance > 0.0 and meta[kp.M_TOLNODE] >= 0:
             self.stats.status += "+tolerance"
-            path = self._reconstruct(int(meta[sk.M_TOLNODE]), costmap, s, gpose, -1, meta, fmeta)
+            path = self._reconstruct(int(meta[kp.M_TOLNODE]), costmap, s, gpose, -1, meta, fmeta)
         elif status == -1:
             raise PlannerTimedOut(
                 f"no path within max_planning_time {o.max_planning_time} s "
@@ -563,14 +564,14 @@ class HybridAStar:
             direction[0] = direction[1]
         parts_p, parts_d, parts_k = [poses], [direction], [curv]
         if status in (sk.FOUND_GOAL, sk.FOUND_ANALYTIC):
-            word = int(meta[sk.M_WORD])
+            word = int(meta[kp.M_WORD])
             if self.reeds_shepp:
                 letters = RS_WORDS[word]
             else:
                 letters = np.full(5, 9, np.int8)
                 letters[:3] = DUBINS_WORDS[word]
             r = self.radius_m
-            rel, dirs, lets = integrate_word(letters, fmeta[sk.F_LEN:sk.F_LEN + 5].copy(),
+            rel, dirs, lets = integrate_word(letters, fmeta[kp.F_LEN:kp.F_LEN + 5].copy(),
                                              res / r)
             x0, y0, t0 = poses[-1]
             c, s = math.cos(t0), math.sin(t0)

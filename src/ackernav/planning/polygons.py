@@ -40,8 +40,8 @@ from ackernav.planning.hybrid_astar import HybridAStar, HybridAStarOptions, Plan
 from ackernav.planning.path import Path
 from ackernav.robot.profile import RobotProfile
 
-__all__ = ["PolygonPlan", "attempt_resolutions_m", "default_resolution_m", "plan_in_polygons", "polygon_costmap",
-           "swept_clearance_m"]
+__all__ = ["PolygonPlan", "attempt_resolutions_m", "default_resolution_m", "plan_in_polygons",
+           "polygon_costmap", "swept_clearance_m"]
 
 #: Default cell size: this fraction of the robot's width (rounded to 5 mm).
 _CELLS_PER_WIDTH = 40.0
