@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import pytest
@@ -96,3 +97,14 @@ def test_nested_unknown_key(tmp_path: Path) -> None:
 def test_unknown_profile_name() -> None:
     with pytest.raises(ConfigError, match="built-in profiles: hunter2, hunter2_thesis"):
         load_profile("hunter3")
+
+
+def test_tpcap_car_profile() -> None:
+    """The TPCAP car: 4.689 m x 1.942 m, steering 0.7 rad -> R_min 3.32 m (central binds)."""
+    p = load_profile("tpcap_car")
+    assert p.length_m == pytest.approx(4.689)
+    assert p.min_turning_radius_m == pytest.approx(2.8 / math.tan(0.7))
+    assert round(p.min_turning_radius_m, 2) == 3.32
+    assert p.effective_max_central_steer_rad == pytest.approx(0.7)
+    assert p.actuators.max_steer_rate_radps == 0.5 and p.max_speed_mps == 2.5
+    assert "tpcap_car" in builtin_profiles()

@@ -13,7 +13,7 @@ def register(commands: Commands) -> None:
     """Add ``robot show``."""
     p = commands.command("show", "show a robot profile and its derived limits", group="robot")
     p.add_argument("profile", nargs="?", default="hunter2",
-                   help="built-in profile name (hunter2, hunter2_thesis) or a YAML file")
+                   help="built-in profile name (hunter2, hunter2_thesis, tpcap_car) or a YAML file")
     p.add_argument("--json", action="store_true", help="print one JSON line")
     p.set_defaults(func=_show)
 

@@ -153,7 +153,8 @@ def builtin_profiles() -> list[str]:
 
 
 def load_profile(name_or_path: str | Path = "hunter2") -> RobotProfile:
-    """Load a built-in profile by name (``hunter2``, ``hunter2_thesis``) or a YAML file."""
+    """Load a built-in profile by name (``hunter2``, ``hunter2_thesis``, ``tpcap_car``) or a
+    YAML file."""
     text = str(name_or_path)
     if text in builtin_profiles():
         ref = resources.files("ackernav") / "data" / "robots" / f"{text}.yaml"
