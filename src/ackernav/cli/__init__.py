@@ -40,6 +40,7 @@ GROUPS = {
     "can": "the Hunter's CAN bus",
     "ros2": "ROS 2: the mission node, the simulator as a ROS 2 robot",
     "robot": "robot profiles",
+    "tpcap": "TPCAP parking-planning case files",
 }
 
 

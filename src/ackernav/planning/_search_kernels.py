@@ -11,12 +11,66 @@ import math
 import numpy as np
 from numba import njit
 
+from ackernav.planning._collision_kernels import (
+    bad_cost,
+    near_end,
+    pose_collides,
+    pose_collides_exact,
+    sweep_hits,
+)
 from ackernav.planning._kernels import (
     RS_WORDS,
     dubins_solve,
     integrate_word,
     rs_solve,
     rs_weighted_length,
+)
+from ackernav.planning._params import (
+    F_CLOSEST,
+    F_LEN,
+    F_TOLDIST,
+    M_COUNTDOWN,
+    M_GEN,
+    M_HEAP,
+    M_HEAP2,
+    M_ITER,
+    M_NODES,
+    M_RESULT,
+    M_TOLNODE,
+    M_WORD,
+    PF_ASTEP,
+    PF_CHANGE,
+    PF_COSTPEN,
+    PF_CUSP,
+    PF_DELTA,
+    PF_GT,
+    PF_GX,
+    PF_GY,
+    PF_HSCALE,
+    PF_HWEIGHT,
+    PF_MAXCOST,
+    PF_MAXLEN,
+    PF_NONSTRAIGHT,
+    PF_OFF,
+    PF_R,
+    PF_RATIO,
+    PF_REVERSE,
+    PF_REWARD,
+    PF_TOL,
+    PF_TRAVEL,
+    PF_WREV,
+    PF_WTURN,
+    PI_BINS,
+    PI_BINS_ANY,
+    PI_CELL,
+    PI_FAR,
+    PI_FLIP,
+    PI_GOALKEY,
+    PI_HALF,
+    PI_MAXIT,
+    PI_OVERRIDE,
+    PI_RS,
+    PI_UNKNOWN,
 )
 
 __all__ = [
@@ -42,28 +96,6 @@ MAX_ITERATIONS = 4
 _SQRT2 = math.sqrt(2.0)
 _TWO_PI = 2.0 * math.pi
 
-# Layout of the float parameter vector ``pf``.
-PF_R, PF_TRAVEL, PF_REWARD, PF_COSTPEN, PF_NONSTRAIGHT, PF_CHANGE, PF_REVERSE = range(7)
-PF_RATIO, PF_MAXLEN, PF_MAXCOST, PF_TOL, PF_OFF, PF_RAD, PF_GX, PF_GY, PF_GT = range(7, 16)
-PF_HWEIGHT = 17  # multiplies the heuristic (1: Nav2's)
-PF_DELTA = 16  # heading of bin k: k * 2 pi / bins + delta (the start's heading is a bin)
-PF_WTURN, PF_WREV, PF_HSCALE = 18, 19, 20  # far-field RS weights, scale of the RS heuristic
-N_PF = 21
-# Layout of the integer parameter vector ``pi``.
-PI_BINS, PI_SUB, PI_BSHIFT, PI_UNKNOWN, PI_RS, PI_GOALKEY, PI_MAXIT, PI_OVERRIDE = range(8)
-PI_THRESH, PI_HALF, PI_BINS_ANY, PI_FAR = 8, 9, 10, 11
-PI_CELL = 12  # node (closed-set) cells are PI_CELL x PI_CELL costmap cells
-N_PI = 13
-# Layout of the int64 state vector ``meta``.
-M_NODES, M_HEAP, M_ITER, M_GEN, M_COUNTDOWN, M_RESULT, M_TOLNODE, M_WORD, M_HEAP2 = range(9)
-# Layout of the float state vector ``fmeta``: closest h, best tolerance distance, 5 lengths.
-F_CLOSEST, F_TOLDIST, F_LEN = 0, 1, 2
-
-
-@njit(cache=True)
-def _bad(c: int, allow_unknown: bool) -> bool:
-    return c == 254 or (c == 255 and not allow_unknown)
-
 
 @njit(cache=True)
 def _blocked2(c: int, allow_unknown: bool) -> bool:
@@ -87,7 +119,7 @@ def downsample_and_blocks(cost: np.ndarray, allow_unknown: bool, bshift: int
             v = cost[r, c]
             if v < down[r >> 1, c >> 1] or (v == 255 and down[r >> 1, c >> 1] == 255):
                 down[r >> 1, c >> 1] = v
-            if _bad(v, allow_unknown):
+            if bad_cost(v, allow_unknown):
                 blocks[r >> bshift, c >> bshift] = True
     return down, blocks
 
@@ -96,51 +128,6 @@ def downsample_and_blocks(cost: np.ndarray, allow_unknown: bool, bshift: int
 def node_key(x: float, y: float, k: int, w: int, bins: int, cell: int) -> int:
     """Closed-set key of the pose (x, y) cells, heading bin k, in node cells of ``cell``."""
     return ((int(y) // cell) * w + int(x) // cell) * bins + k
-
-
-@njit(cache=True)
-def pose_collides(cost: np.ndarray, blocks: np.ndarray, offs: np.ndarray, counts: np.ndarray,
-                  pi: np.ndarray, pf: np.ndarray, x: float, y: float, th: float, kbin: int
-                  ) -> tuple[bool, int]:
-    """(collides, centre cost) of the footprint at base_link (x, y, th), offsets of bin kbin."""
-    h, w = cost.shape
-    allow_unknown = pi[PI_UNKNOWN] != 0
-    cx = x + pf[PF_OFF] * math.cos(th)
-    cy = y + pf[PF_OFF] * math.sin(th)
-    if not (cx >= 0.0 and cy >= 0.0 and cx < w and cy < h):
-        return True, 255
-    col = int(cx)
-    row = int(cy)
-    c = int(cost[row, col])
-    if 253 <= c <= 254 or (c == 255 and not allow_unknown):
-        return True, c
-    rad = pf[PF_RAD]
-    r0, r1 = math.floor(cy - rad), math.floor(cy + rad)
-    c0, c1 = math.floor(cx - rad), math.floor(cx + rad)
-    if r0 >= 0 and c0 >= 0 and r1 < h and c1 < w:
-        # the shortcuts hold only where the whole footprint lies inside the grid
-        if c < pi[PI_THRESH]:
-            return False, c
-        bshift = pi[PI_BSHIFT]
-        hit = False
-        for br in range(r0 >> bshift, (r1 >> bshift) + 1):
-            for bc in range(c0 >> bshift, (c1 >> bshift) + 1):
-                if blocks[br, bc]:
-                    hit = True
-        if not hit:
-            return False, c
-    sub = pi[PI_SUB]
-    sx = min(int((cx - col) * sub), sub - 1)
-    sy = min(int((cy - row) * sub), sub - 1)
-    idx = (kbin * sub + sy) * sub + sx
-    for k in range(counts[idx]):
-        rr = row + offs[idx, k, 0]
-        cc = col + offs[idx, k, 1]
-        if rr < 0 or cc < 0 or rr >= h or cc >= w:
-            return True, 255
-        if _bad(cost[rr, cc], allow_unknown):
-            return True, int(cost[rr, cc])
-    return False, c
 
 
 # ---- indexed binary heap (min) ------------------------------------------------------------
@@ -370,10 +357,12 @@ def heuristic(x: float, y: float, k: int, down: np.ndarray, g2: np.ndarray,
 @njit(cache=True)
 def _try_analytic(cost: np.ndarray, blocks: np.ndarray, offs: np.ndarray,
                   counts: np.ndarray, pi: np.ndarray, pf: np.ndarray, x: float, y: float,
-                  k: int, meta: np.ndarray, fmeta: np.ndarray) -> bool:
+                  k: int, meta: np.ndarray, fmeta: np.ndarray, force: bool) -> bool:
+    """Connect (x, y, bin k) to the exact goal by the shortest analytic word if its swept
+    footprint is free; ``force`` (at the goal's own node) lifts the length and cost caps."""
     r = pf[PF_R]
     gx, gy, gt = pf[PF_GX], pf[PF_GY], pf[PF_GT]
-    if math.hypot(gx - x, gy - y) > pf[PF_MAXLEN]:
+    if not force and math.hypot(gx - x, gy - y) > pf[PF_MAXLEN]:
         return False
     bins = pi[PI_BINS]
     th = k * _TWO_PI / bins + pf[PF_DELTA]
@@ -404,9 +393,9 @@ def _try_analytic(cost: np.ndarray, blocks: np.ndarray, offs: np.ndarray,
             letters[:3] = np.array([1, -1, 1], np.int8)
         lengths[:3] = sol[2:5]
     total = sol[0] * r
-    if not total <= pf[PF_MAXLEN]:
+    if not (force or total <= pf[PF_MAXLEN]):
         return False
-    poses, _, _ = integrate_word(letters, lengths, 1.0 / r)
+    poses, _, _ = integrate_word(letters, lengths, pf[PF_ASTEP])
     worst = 0
     for i in range(1, poses.shape[0]):
         px = x + r * (c * poses[i, 0] - s * poses[i, 1])
@@ -414,10 +403,12 @@ def _try_analytic(cost: np.ndarray, blocks: np.ndarray, offs: np.ndarray,
         pt = th + poses[i, 2]
         kb = int(round(pt * pi[PI_BINS_ANY] / _TWO_PI)) % pi[PI_BINS_ANY]
         hit, cc = pose_collides(cost, blocks, offs, counts, pi, pf, px, py, pt, kb)
+        if hit and near_end(pf, px, py):
+            hit = pose_collides_exact(cost, pi, pf, px, py, pt)
         if hit:
             return False
         worst = max(worst, cc)
-    if (worst > pf[PF_MAXCOST] and pi[PI_OVERRIDE] == 0 and total > 2.0 * r):
+    if (not force and worst > pf[PF_MAXCOST] and pi[PI_OVERRIDE] == 0 and total > 2.0 * r):
         return False
     fmeta[F_LEN:F_LEN + 5] = lengths
     meta[M_WORD] = int(sol[1])
@@ -436,7 +427,8 @@ def search_chunk(cost: np.ndarray, blocks: np.ndarray,
     """Run up to ``n_iter`` expansions; returns RUNNING or a final status.
 
     Nodes: ``nf[i] = (x, y, g, h)``, ``ni[i] = (bin, parent, primitive, key)``; ``npos`` is
-    the heap position (-1 new, -2 closed). ``prims[p] = (dx, dy, dbin, reverse, turn)``."""
+    the heap position (-1 new, -2 closed). ``prims[p] = (dx, dy, dbin, reverse, turn, then
+    (dx, dy, dyaw) of each of its PI_NSUB intermediate poses)``."""
     h, w = cost.shape
     bins = pi[PI_BINS]
     gen = meta[M_GEN]
@@ -453,7 +445,9 @@ def search_chunk(cost: np.ndarray, blocks: np.ndarray,
         npos[n] = -2
         x, y, g, hn = nf[n, 0], nf[n, 1], nf[n, 2], nf[n, 3]
         k = int(ni[n, 0])
-        if ni[n, 3] == pi[PI_GOALKEY]:
+        if ni[n, 3] == pi[PI_GOALKEY] and _try_analytic(
+                cost, blocks, offs_any, counts_any, pi, pf, x, y, k, meta, fmeta, True):
+            # the goal's node: the last stretch to the exact goal pose, not the node's
             meta[M_RESULT] = n
             return FOUND_GOAL
         dgoal = math.hypot(x - pf[PF_GX], y - pf[PF_GY])
@@ -466,7 +460,8 @@ def search_chunk(cost: np.ndarray, blocks: np.ndarray,
         cd = min(meta[M_COUNTDOWN], desired) - 1
         if cd <= 0:
             cd = desired
-            if _try_analytic(cost, blocks, offs_any, counts_any, pi, pf, x, y, k, meta, fmeta):
+            if _try_analytic(cost, blocks, offs_any, counts_any, pi, pf, x, y, k, meta, fmeta,
+                             False):
                 meta[M_RESULT] = n
                 return FOUND_ANALYTIC
         meta[M_COUNTDOWN] = cd
@@ -487,6 +482,11 @@ def search_chunk(cost: np.ndarray, blocks: np.ndarray,
             nth = nk * _TWO_PI / bins + pf[PF_DELTA]
             kb = int(round(nth * nbins_any / _TWO_PI)) % nbins_any
             hit, cc = pose_collides(cost, blocks, offs_any, counts_any, pi, pf, nx, ny, nth, kb)
+            near = near_end(pf, x, y)
+            if hit and near:
+                # motions near the ends: no table margin, so an end the exact check
+                # passes is not boxed in by the table's rounding
+                hit = pose_collides_exact(cost, pi, pf, nx, ny, nth)
             if hit:
                 continue
             raw = pf[PF_TRAVEL] * (pf[PF_REWARD] + pf[PF_COSTPEN] * min(cc, 252) / 252.0)
@@ -496,10 +496,15 @@ def search_chunk(cost: np.ndarray, blocks: np.ndarray,
                 tcost = raw * pf[PF_NONSTRAIGHT]
             else:
                 tcost = raw * (pf[PF_NONSTRAIGHT] + pf[PF_CHANGE])
-            if prims[p, 3] != 0.0:
+            if (prims[p, 3] != 0.0) != (pi[PI_FLIP] != 0):
                 tcost *= pf[PF_REVERSE]
+            if ni[n, 2] >= 0 and prims[p, 3] != prims[ni[n, 2], 3]:
+                tcost += pf[PF_CUSP]
             ng = g + tcost
             if j >= 0 and ng >= nf[j, 2]:
+                continue
+            if sweep_hits(cost, blocks, offs_any, counts_any, prims, pi, pf, p, x, y, th,
+                           near):
                 continue
             hv = heuristic(nx, ny, nk, down, g2, gen2, closed2, pos2, heap2, keys2, meta,
                            table, pi, pf, tr, tc, scratch)
