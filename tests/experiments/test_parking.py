@@ -134,7 +134,7 @@ def test_sweep_summary_with_a_fake_trial(tmp_path, monkeypatch: pytest.MonkeyPat
 
 def test_tiny_real_run_keys_records_and_resume(tmp_path, monkeypatch: pytest.MonkeyPatch
                                                ) -> None:
-    s = run_parking_experiments(tmp_path, trials=1, method="scripted",
+    s = run_parking_experiments(tmp_path, trials=1, method="scripted", map_source="exact",
                                 pose_source="ground_truth", noise="none", workers=1,
                                 progress=False, experiments=["empty_right"])
     assert set(s) >= {"methods", "experiments", "thesis", "pose_source", "trials"}
@@ -155,7 +155,7 @@ def test_tiny_real_run_keys_records_and_resume(tmp_path, monkeypatch: pytest.Mon
         raise AssertionError("a finished trial ran again")
 
     monkeypatch.setattr(pk, "parking_trial", boom)
-    again = run_parking_experiments(tmp_path, trials=1, method="scripted",
+    again = run_parking_experiments(tmp_path, trials=1, method="scripted", map_source="exact",
                                     pose_source="ground_truth", noise="none", workers=1,
                                     progress=False, experiments=["empty_right"])
     assert again["methods"] == s["methods"]
@@ -170,6 +170,7 @@ def test_seeds_of_experiments_and_sweep(tmp_path: Path, monkeypatch: pytest.Monk
     specs = trial_specs(EXPERIMENTS, ("planned",), [40, 41], "amcl", "default")
     assert {s["seed"] for s in specs} == {40, 41} and len(specs) == 20
     s = run_parking_experiments(tmp_path / "e", seeds="40:42", method="planned", workers=1,
+                                map_source="exact",
                                 progress=False, experiments=["empty_left"])
     assert s["seeds"] == [40, 41] and s["inputs"]["seeds"] == [40, 41] and s["trials"] == 2
     assert s["methods"]["planned"]["correct_rate"] == 0.5

@@ -46,7 +46,9 @@ LINES: list[tuple[str, str]] = [
 
 #: Lines that are odd but readable: a scan of max-range readings, a far pose (a map of it is
 #: refused by the grid-cell limit, see below).
-READABLE = {"inf range", "a pose at 1e300"}
+# A non-finite stamp reads as a missing one: the log maps time-free (real-time factor null),
+# as corrected logs with all-zero stamps do.
+READABLE = {"inf range", "a pose at 1e300", "NaN stamp"}
 
 
 @pytest.mark.parametrize("what, text", LINES, ids=[c[0] for c in LINES])

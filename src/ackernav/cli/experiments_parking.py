@@ -48,6 +48,12 @@ def register(commands: Commands) -> None:
                    help="run folder, results.jsonl resumes (default runs/parking, "
                         "runs/parking_sweep with --sweep)")
     p.add_argument("--json", action="store_true", help="print one JSON line")
+    p.add_argument("--map-source", default="slam", choices=("exact", "slam", "stale"),
+                   help="the robot's map for the ten experiments: our SLAM's map of a drive "
+                        "along the aisle (default; built once per scene in the run folder), "
+                        "the exact raster, or a stale map of the scene before seeded changes")
+    p.add_argument("--map-seed", type=int, default=0,
+                   help="seed of the mapping drive / the stale changes")
     add_backend_arguments(p)
     p.set_defaults(func=on_backend(_parking))
 
@@ -77,7 +83,9 @@ def _parking(args: argparse.Namespace) -> int:
                                           method=args.method,
                                           pose_source=args.pose_source or "amcl",
                                           noise=args.noise, workers=args.workers,
-                                          experiments=names, max_time_s=args.max_time_s)
+                                          experiments=names, max_time_s=args.max_time_s,
+                                          map_source=args.map_source,
+                                          map_seed=args.map_seed)
         human = format_parking(summary)
     write_json(f"{out}/summary.json", summary)
     emit(summary, args.json, human)

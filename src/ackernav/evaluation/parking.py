@@ -17,11 +17,11 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ackernav.errors import ConfigError
+from ackernav.evaluation.map_source import MapRequest, build_map
 from ackernav.evaluation.outcome import SUCCESS_CLASSES, ContactRecord, classify
 from ackernav.evaluation.run_folder import write_run
 from ackernav.evaluation.truth import TruthLog
 from ackernav.geometry.se2 import Pose2D, compose, relative
-from ackernav.missions.common import load_static_map
 from ackernav.missions.metrics import path_length
 from ackernav.missions.park import (
     ParkingTask,
@@ -36,7 +36,7 @@ from ackernav.parking.detection import DetectedSlot
 from ackernav.robot.profile import RobotProfile
 from ackernav.sim import SimOptions, Simulator
 from ackernav.sim.simulator import SimRobot
-from ackernav.world.model import Slot, World
+from ackernav.world.model import Route, Slot, World
 
 __all__ = ["ParkingRequest", "parkable_slots", "run_parking"]
 
@@ -59,6 +59,7 @@ class ParkingRequest:
     start: Pose2D | None = None
     perturb_start: bool = True
     mission: ParkMissionOptions = ParkMissionOptions()
+    map: MapRequest = MapRequest()
 
 
 def _check_request(req: ParkingRequest) -> None:
@@ -82,8 +83,13 @@ def run_parking(req: ParkingRequest, out_dir: Path | None = None, *, gif: bool =
     nominal = req.start or w.start_pose
     first = robot.reset(req.seed, start=nominal, perturb_start=req.perturb_start)
     log = TruthLog(robot, w, prof, first)
-    grid = load_static_map(w)   # the exact map source
-    task = ParkingTask(req.side, aisle_goal(w), req.method, req.slot)
+    goal = aisle_goal(w)
+    # A SLAM map is made driving the aisle from the nominal start to its end, as a user maps
+    # a street before parking in it.
+    drive = Route("_aisle", nominal, goal)
+    built = build_map(w, w, req.map, prof, drive)
+    grid = built.grid
+    task = ParkingTask(req.side, goal, req.method, req.slot)
     truth = robot.true_pose if req.pose_source == "ground_truth" else None
     mission = build_park_mission(grid, prof, task, nominal, req.pose_source, req.seed,
                                  req.mission, truth)
@@ -92,7 +98,7 @@ def run_parking(req: ParkingRequest, out_dir: Path | None = None, *, gif: bool =
                       sink=sink, on_tick=hook, observers=[log])
     summary = judge_parking(req, mission, log, result.end_reason)
     summary.update({"scenario": w.name, "noise": req.noise, "seed": req.seed,
-                    "map_source": "exact",
+                    **{k: v for k, v in built.info.items() if k != "map_cache"},
                     "time_s": ((result.time_s - mission.t_handover)
                                if mission.chosen is not None else None),
                     "manoeuvre_time_s": ((result.time_s - mission.t_handover)

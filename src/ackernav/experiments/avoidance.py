@@ -25,7 +25,7 @@ from typing import Any
 
 from ackernav.errors import ConfigError
 from ackernav.evaluation.map_source import MapRequest
-from ackernav.experiments.batch import run_batch
+from ackernav.experiments.batch import check_workers, run_batch
 from ackernav.experiments.report import aggregate
 from ackernav.experiments.seeds import resolve_seeds, seed_tuple
 from ackernav.experiments.thesis import AVOIDANCE_ROUTES, avoidance_thesis
@@ -225,6 +225,7 @@ def run_avoidance(out_dir: str | Path, trials: int | None = None, controller: st
     ``map_source`` (exact, slam, stale; maps built once in ``out_dir/maps``) and
     ``agents_yield`` (pedestrians wait for the robot) set the world the robot meets.
     """
+    check_workers(workers)
     chosen_seeds = resolve_seeds(trials, seeds, DEFAULT_TRIALS)
     chosen = dict(AVOIDANCE_ROUTES) if route_scenes is None else dict(route_scenes)
     if routes is not None:

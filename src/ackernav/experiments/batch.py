@@ -148,6 +148,12 @@ def _fn_name(fn: TrialFn) -> str:
     return f"{getattr(fn, '__module__', '?')}:{getattr(fn, '__qualname__', repr(fn))}"
 
 
+def check_workers(workers: int | None) -> None:
+    """A clear error for fewer than one worker (before any map is built or trial run)."""
+    if workers is not None and workers < 1:
+        raise ConfigError(f"--workers: must be a whole number >= 1 (processes), got {workers}")
+
+
 def run_batch(trial_fn: TrialFn, trial_specs: list[dict[str, Any]], out_dir: str | Path,
               workers: int | None = None, progress: bool = True,
               backend: Backend | None = None) -> list[dict[str, Any]]:
@@ -159,8 +165,7 @@ def run_batch(trial_fn: TrialFn, trial_specs: list[dict[str, Any]], out_dir: str
     processes outside any). Ctrl-C stops the workers and leaves a valid results file (each
     record is a whole, flushed line).
     """
-    if workers is not None and workers < 1:
-        raise ConfigError(f"--workers: must be a whole number >= 1 (processes), got {workers}")
+    check_workers(workers)
     _check_specs(trial_specs)
     chosen = backend if backend is not None else current_backend()
     out = Path(out_dir)

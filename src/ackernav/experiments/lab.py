@@ -14,7 +14,7 @@ from ackernav.experiments.avoidance import (
     prepare_maps,
     stack_mapping,
 )
-from ackernav.experiments.batch import run_batch
+from ackernav.experiments.batch import check_workers, run_batch
 from ackernav.experiments.report import aggregate
 from ackernav.experiments.seeds import resolve_seeds, seed_tuple
 from ackernav.experiments.thesis import AVOIDANCE_CLASSES
@@ -57,6 +57,7 @@ def run_lab(out_dir: str | Path, trials: int | None = None, controller: str = "r
     """Run (or resume) the lab experiment; top-level figures are over ``controller``'s trials
     (``both``: rpp and mppi together); ``baseline`` adds ``rpp_thesis`` (reported apart).
     ``trials`` N runs seeds 0..N-1 (default ``DEFAULT_TRIALS``), ``seeds`` the given ones."""
+    check_workers(workers)
     chosen = resolve_seeds(trials, seeds, DEFAULT_TRIALS)
     names = tuple(n for n in controller_set(controller) if n != "rpp_thesis")
     run_names = (*names, "rpp_thesis") if baseline else names

@@ -19,7 +19,7 @@ from typing import Any
 
 from ackernav.errors import ConfigError
 from ackernav.evaluation.outcome import OUTCOME_CLASSES
-from ackernav.experiments.batch import run_batch
+from ackernav.experiments.batch import check_workers, run_batch
 from ackernav.experiments.seeds import resolve_seeds, seed_tuple
 from ackernav.experiments.thesis import PARKING_REAL, PARKING_VIRTUAL, parking_counts
 from ackernav.world.model import World
@@ -86,9 +86,13 @@ METHOD_PROFILES: dict[str, str] = {"planned": "hunter2", "scripted": "hunter2_th
 
 def trial_specs(experiments: Mapping[str, Mapping[str, str]], methods: Sequence[str],
                 seeds: int | Sequence[int], pose_source: str, noise: str,
-                max_time_s: float | None = None) -> list[dict[str, Any]]:
+                max_time_s: float | None = None, map_source: str = "exact",
+                map_seed: int = 0, map_cache: str | None = None) -> list[dict[str, Any]]:
     """One spec per (experiment, method, seed); ``trial_id`` names all of them. ``seeds``: N
-    (seeds 0..N-1) or the seeds."""
+    (seeds 0..N-1) or the seeds. ``map_source``: the robot's map (exact, slam, stale)."""
+    from ackernav.evaluation.map_source import MapRequest
+
+    MapRequest(map_source, map_seed)   # a clear error for an unknown source
     chosen = seed_tuple(seeds)
     _check(pose_source, noise)
     specs = []
@@ -97,11 +101,13 @@ def trial_specs(experiments: Mapping[str, Mapping[str, str]], methods: Sequence[
             if method not in _METHODS:
                 raise ConfigError(f"method: unknown {method!r}; one of planned, scripted")
             for seed in chosen:
+                tag = "" if map_source == "exact" else f":{map_source}{map_seed}"
                 spec: dict[str, Any] = {
-                    "trial_id": f"{name}:{method}:{pose_source}:{noise}:{seed}",
+                    "trial_id": f"{name}:{method}:{pose_source}:{noise}{tag}:{seed}",
                     "experiment": name, "scene": e["scene"], "side": e["side"],
                     "method": method, "pose_source": pose_source, "noise": noise,
-                    "seed": seed, "profile": METHOD_PROFILES[method]}
+                    "seed": seed, "profile": METHOD_PROFILES[method],
+                    "map_source": map_source, "map_seed": map_seed, "map_cache": map_cache}
                 if max_time_s is not None:
                     spec["max_time_s"] = max_time_s
                 specs.append(spec)
@@ -174,11 +180,18 @@ def parking_request(spec: Mapping[str, Any]) -> Any:
         slot = _sweep_slot(world)
     else:
         world = load_world(spec["scene"])
+    from pathlib import Path
+
+    from ackernav.evaluation.map_source import MapRequest
+
+    cache = spec.get("map_cache")
+    map_req = MapRequest(str(spec.get("map_source", "exact")), int(spec.get("map_seed", 0)),
+                         cache_dir=None if cache is None else Path(cache))
     req = ParkingRequest(world, load_profile(spec.get("profile", "hunter2")), spec["side"],
                          method=spec["method"], pose_source=spec["pose_source"],
                          noise=spec["noise"], seed=int(spec["seed"]),
                          slot=slot,
-                         max_time_s=float(spec.get("max_time_s") or 180.0))
+                         max_time_s=float(spec.get("max_time_s") or 180.0), map=map_req)
     return req
 
 
@@ -256,14 +269,41 @@ def thesis_block() -> dict[str, Any]:
                      "each; corridor: the real Hunter, 39 runs"}
 
 
+def _prepare_maps(experiments: Mapping[str, Mapping[str, str]], map_source: str,
+                  map_seed: int, cache: Path) -> dict[str, Any]:
+    """Each scene's map, built once before the trials (a SLAM drive along the aisle is
+    cached in ``cache``); per scene its source and agreement with the truth."""
+    from ackernav.evaluation.map_source import MapRequest, build_map
+    from ackernav.missions.park import aisle_goal
+    from ackernav.robot.profile import load_profile
+    from ackernav.world import load_world
+    from ackernav.world.model import Route
+
+    out: dict[str, Any] = {}
+    for e in experiments.values():
+        scene = e["scene"]
+        if scene in out:
+            continue
+        world = load_world(scene)
+        drive = Route("_aisle", world.start_pose, aisle_goal(world))
+        built = build_map(world, world, MapRequest(map_source, map_seed, cache_dir=cache),
+                          load_profile("hunter2"), drive)
+        out[scene] = {k: v for k, v in built.info.items() if k != "stale_changes"}
+    return out
+
+
 def run_parking_experiments(out_dir: str | Path, trials: int | None = None,
                             method: str = "both", pose_source: str = "amcl",
                             noise: str = "default", workers: int | None = None,
                             progress: bool = True, experiments: Sequence[str] | None = None,
                             max_time_s: float | None = None,
-                            seeds: str | Sequence[int] | None = None) -> dict[str, Any]:
+                            seeds: str | Sequence[int] | None = None,
+                            map_source: str = "slam", map_seed: int = 0) -> dict[str, Any]:
     """Run (or resume) the ten experiments in ``out_dir``; return the summary record.
-    ``trials`` N runs seeds 0..N-1 (default ``DEFAULT_TRIALS``), ``seeds`` the given ones."""
+    ``trials`` N runs seeds 0..N-1 (default ``DEFAULT_TRIALS``), ``seeds`` the given ones;
+    ``map_source`` the robot's map (default: our SLAM's map of a drive along the aisle, built
+    once per scene in ``out_dir/maps``)."""
+    check_workers(workers)
     chosen_seeds = resolve_seeds(trials, seeds, DEFAULT_TRIALS)
     chosen = dict(EXPERIMENTS)
     if experiments is not None:
@@ -273,7 +313,10 @@ def run_parking_experiments(out_dir: str | Path, trials: int | None = None,
                               f"{', '.join(chosen)}")
         chosen = {e: chosen[e] for e in experiments}
     methods = method_set(method)
-    specs = trial_specs(chosen, methods, chosen_seeds, pose_source, noise, max_time_s)
+    cache = str(Path(out_dir) / "maps")
+    specs = trial_specs(chosen, methods, chosen_seeds, pose_source, noise, max_time_s,
+                        map_source, map_seed, cache)
+    maps = _prepare_maps(chosen, map_source, map_seed, Path(cache))
     raw = run_batch(parking_trial, specs, out_dir, workers=workers, progress=progress)
     by_id = {r["trial_id"]: r for r in raw}
     records = [{**by_id[s["trial_id"]], "experiment": s["experiment"], "method": s["method"]}
@@ -300,6 +343,7 @@ def run_parking_experiments(out_dir: str | Path, trials: int | None = None,
         "thesis": thesis,
         "pose_source": pose_source,
         "noise": noise,
+        "map_source": map_source, "map_seed": map_seed, "maps": maps,
         "trials": len(chosen_seeds),
         "seeds": list(chosen_seeds),
         "inputs": {"experiments": {n: {"scene": e["scene"], "side": e["side"]}
