@@ -47,13 +47,15 @@ def test_avoidance_specs_drive_each_scenes_route() -> None:
                                    ("default",))
     assert [s["config"] for s in specs] == ["rpp", "rpp_thesis"]
     assert all(s["route"] == "main" and s["scene"] == "family:outdoor:4" for s in specs)
-    assert specs[0]["trial_id"] == "outdoor:4:rpp:amcl:default"
+    assert specs[0]["trial_id"] == "outdoor:4:plain:rpp:amcl:default:exact"
 
 
-@pytest.mark.parametrize("family", ["parallel_car_park", "street"])
-def test_one_parking_trial_per_parallel_family(family: str, tmp_path: Path) -> None:
+@pytest.mark.parametrize("family, map_source", [("parallel_car_park", "slam"),
+                                                ("street", "exact")])
+def test_one_parking_trial_per_parallel_family(family: str, map_source: str,
+                                               tmp_path: Path) -> None:
     kw = {"seeds": [4], "pose_source": "ground_truth", "noise": "none", "workers": 1,
-          "progress": False, "max_time_s": 40.0}
+          "progress": False, "max_time_s": 40.0, "map_source": map_source}
     s = run_family_parking(tmp_path, family, **kw)  # type: ignore[arg-type]
     block = s["methods"]["planned"]
     assert block["trials"] == 1 and block["errors"] == 0 and block["contact_count"] == 0
@@ -66,6 +68,7 @@ def test_one_parking_trial_per_parallel_family(family: str, tmp_path: Path) -> N
     assert worst["rerun"].startswith(f"ackernav park family:{family}:4 --side ")
     rec = read_jsonl(tmp_path / "results.jsonl")
     assert len(rec) == 1 and rec[0]["scenario"] == f"{family}_4"
+    assert rec[0]["map_source"] == map_source and rec[0]["map_agreement"] > 0.9
 
 
 @pytest.mark.parametrize("family", ["corridor", "office", "outdoor", "bay_car_park"])

@@ -115,7 +115,9 @@ def _family(args: argparse.Namespace) -> int:
     s = run_family_avoidance(out, args.family, trials=args.trials, seeds=args.seeds,
                              controller=args.controller, pose_source=args.pose_source,
                              noise=args.noise, workers=args.workers,
-                             max_time_s=args.max_time_s)
+                             max_time_s=args.max_time_s,
+                             variants=[v for v in args.variants.split(",") if v] or ["plain"],
+                             map_source=args.map_source)
     write_json(f"{out}/summary.json", s)
     lines = [f"avoidance on family {s['family']}: {s['trials']} scenes "
              f"({seeds_text(s['seeds'])}), pose source {s['pose_source']}, noise "

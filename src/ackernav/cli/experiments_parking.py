@@ -104,7 +104,8 @@ def _family(args: argparse.Namespace) -> int:
     out = args.output or f"runs/parking_family_{Path(args.family).stem}"
     s = run_family_parking(out, args.family, trials=args.trials, seeds=args.seeds,
                            method=args.method or "planned", pose_source=args.pose_source,
-                           noise=args.noise, workers=args.workers, max_time_s=args.max_time_s)
+                           noise=args.noise, workers=args.workers, max_time_s=args.max_time_s,
+                           map_source=args.map_source)
     write_json(f"{out}/summary.json", s)
     lines = [f"parking on family {s['family']}: {s['trials']} scenes ({seeds_text(s['seeds'])}),"
              f" pose source {s['pose_source']}, noise {','.join(s['noise'])}"]

@@ -57,7 +57,8 @@ def _scenes(family: str, seeds: Sequence[int]) -> tuple[str, dict[int, Any]]:
 
 def family_parking_specs(family: str, seeds: Sequence[int], methods: Sequence[str],
                          pose_source: str, noises: Sequence[str],
-                         max_time_s: float | None = None) -> list[dict[str, Any]]:
+                         max_time_s: float | None = None, map_source: str = "exact",
+                         map_cache: str | None = None) -> list[dict[str, Any]]:
     """One parking spec per (seed, method, noise), with the scene's factors."""
     from ackernav.experiments.parking import trial_specs
 
@@ -72,8 +73,11 @@ def family_parking_specs(family: str, seeds: Sequence[int], methods: Sequence[st
         side = meta["factors"]["target_side"]
         for noise in noises:
             exp = {f"{name}_{seed}": {"scene": meta["reference"], "side": side}}
-            for spec in trial_specs(exp, methods, (seed,), pose_source, noise, max_time_s):
-                spec["trial_id"] = f"{name}:{seed}:{spec['method']}:{pose_source}:{noise}"
+            for spec in trial_specs(exp, methods, (seed,), pose_source, noise, max_time_s,
+                                    map_source, 0, map_cache):
+                tag = "" if map_source == "exact" else f":{map_source}"
+                spec["trial_id"] = (f"{name}:{seed}:{spec['method']}:{pose_source}:{noise}"
+                                    f"{tag}")
                 spec["factors"] = {**meta["factors"], "noise": noise,
                                    "method": spec["method"]}
                 specs.append(spec)
@@ -116,14 +120,18 @@ def run_family_parking(out_dir: str | Path, family: str, trials: int | None = No
                        seeds: str | Sequence[int] | None = None, method: str = "planned",
                        pose_source: str = "amcl", noise: str = "default",
                        workers: int | None = None, progress: bool = True,
-                       max_time_s: float | None = None) -> dict[str, Any]:
-    """Park on scenes ``seeds`` of ``family`` (or resume in ``out_dir``); the summary."""
+                       max_time_s: float | None = None,
+                       map_source: str = "slam") -> dict[str, Any]:
+    """Park on scenes ``seeds`` of ``family`` (or resume in ``out_dir``); the summary. Each
+    scene's map comes from ``map_source`` (default: our SLAM's map of a drive along the
+    aisle, made per scene and cached in ``out_dir/maps``)."""
     from ackernav.experiments.parking import method_block, method_set
 
     chosen = resolve_seeds(trials, seeds, DEFAULT_FAMILY_TRIALS)
     methods = method_set(method)
     noises = noise_list(noise)
-    specs = family_parking_specs(family, chosen, methods, pose_source, noises, max_time_s)
+    specs = family_parking_specs(family, chosen, methods, pose_source, noises, max_time_s,
+                                 map_source, str(Path(out_dir) / "maps"))
     raw = run_batch(_parking_trial, specs, out_dir, workers=workers, progress=progress)
     records = _merge(raw, specs, ("factors", "scene", "side", "method", "pose_source",
                                   "noise", "profile"))
@@ -156,7 +164,9 @@ def _parking_trial(spec: dict[str, Any]) -> dict[str, Any]:
 # Avoidance --------------------------------------------------------------------------------
 def family_avoidance_specs(family: str, seeds: Sequence[int], controllers: Sequence[str],
                            pose_source: str, noises: Sequence[str],
-                           max_time_s: float | None = None) -> list[dict[str, Any]]:
+                           max_time_s: float | None = None, variants: Sequence[str] = ("plain",),
+                           map_source: str = "exact",
+                           map_cache: str | None = None) -> list[dict[str, Any]]:
     """One navigation spec per (seed, controller, noise), on the scene's first route."""
     from ackernav.experiments.avoidance import trial_specs
 
@@ -167,10 +177,13 @@ def family_avoidance_specs(family: str, seeds: Sequence[int], controllers: Seque
         route = next(iter(world.routes))
         for noise in noises:
             for spec in trial_specs({route: meta["reference"]}, controllers, (seed,),
-                                    pose_source, noise, max_time_s=max_time_s):
-                spec["trial_id"] = f"{name}:{seed}:{spec['config']}:{pose_source}:{noise}"
+                                    pose_source, noise, max_time_s=max_time_s,
+                                    variants=variants, map_source=map_source,
+                                    map_cache=map_cache):
+                spec["trial_id"] = (f"{name}:{seed}:{spec['variant']}:{spec['config']}:"
+                                    f"{pose_source}:{noise}:{map_source}")
                 spec["factors"] = {**meta["factors"], "noise": noise,
-                                   "controller": spec["config"]}
+                                   "controller": spec["config"], "variant": spec["variant"]}
                 spec["noise"] = noise
                 spec["pose_source"] = pose_source
                 specs.append(spec)
@@ -208,15 +221,19 @@ def run_family_avoidance(out_dir: str | Path, family: str, trials: int | None = 
                          seeds: str | Sequence[int] | None = None, controller: str = "both",
                          pose_source: str = "amcl", noise: str = "default",
                          workers: int | None = None, progress: bool = True,
-                         max_time_s: float | None = None) -> dict[str, Any]:
-    """Drive the route of scenes ``seeds`` of ``family`` per controller; the summary."""
+                         max_time_s: float | None = None, variants: Sequence[str] = ("mixed",),
+                         map_source: str = "slam") -> dict[str, Any]:
+    """Drive the route of scenes ``seeds`` of ``family`` per controller and variant (objects
+    placed after mapping and walkers who do not wait by default), on ``map_source`` maps
+    (SLAM by default, per scene, cached in ``out_dir/maps``); the summary."""
     from ackernav.experiments.avoidance import CONTROLLERS, controller_set
     from ackernav.experiments.report import aggregate
 
     chosen = resolve_seeds(trials, seeds, DEFAULT_FAMILY_TRIALS)
     names = (controller,) if controller == "rpp_thesis" else controller_set(controller)
     noises = noise_list(noise)
-    specs = family_avoidance_specs(family, chosen, names, pose_source, noises, max_time_s)
+    specs = family_avoidance_specs(family, chosen, names, pose_source, noises, max_time_s,
+                                   tuple(variants), map_source, str(Path(out_dir) / "maps"))
     raw = run_batch(_navigation_trial, specs, out_dir, workers=workers, progress=progress)
     records = _merge(raw, specs, ("factors", "scene", "route", "config", "pose_source",
                                   "noise"))
