@@ -60,7 +60,11 @@ def test_bad_input_is_a_clear_error(argv: list[str], message: str, tmp_path,
     scene = _right_only_scene(tmp_path)
     argv = [scene if a == "SCENE" else str(tmp_path / "out") if a == "OUT" else a
             for a in argv]
-    assert main(argv) == 2
+    try:
+        rc = main(argv)
+    except SystemExit as exc:          # argparse's own range check of an option's value
+        rc = int(exc.code or 0)
+    assert rc == 2
     err = capsys.readouterr().err
     # Our own checks say "ackernav: error: ..."; argparse's own (a count option's type) ends
     # its usage text with "ackernav experiments parking: error: ...".

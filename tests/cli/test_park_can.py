@@ -127,11 +127,17 @@ def test_nothing_beyond_the_limits_was_sent(run: ParkRun) -> None:
     assert len(sent) > 1000   # the mission ran over the bus (keep-alive repeats included)
     assert max(abs(c.speed_mps) for c in sent) <= profile.max_speed_mps
     assert max(abs(c.inner_steer_rad) for c in sent) <= profile.max_inner_steer_rad + 1e-12
-    # The manoeuvre's own limits: 0.4 m/s search and approach.
-    assert max(abs(c.speed_mps) for c in sent) <= 0.4 + 1e-9
+    # The mission's own limits: the search drive's, the approach's and the moves' speeds.
+    from ackernav.missions.park import ParkMissionOptions
+    from ackernav.parking.planned import PlannedOptions
+    from ackernav.parking.tracker import TrackerOptions
+
+    cap = max(ParkMissionOptions().search_speed_mps, PlannedOptions().approach_speed_mps,
+              TrackerOptions().speed_mps)
+    assert max(abs(c.speed_mps) for c in sent) <= cap + 1e-9
     assert any(c.speed_mps < 0 for c in sent)   # it reversed into the slot
     applied = run.plant.applied
-    assert max(abs(v) for v, _, _ in applied) <= 0.4 + 1e-9
+    assert max(abs(v) for v, _, _ in applied) <= cap + 1e-9
 
 
 @pytest.mark.parametrize(("extra", "message"), [

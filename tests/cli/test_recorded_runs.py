@@ -140,7 +140,11 @@ def test_detect_slots_thesis_detector_on_the_bag(aisle_bag: Path,
 ])
 def test_bad_bag_input_names_the_topic(aisle_bag: Path, capsys: pytest.CaptureFixture[str],
                                        args: list[str], message: str) -> None:
-    assert main(["detect-slots", "--bag", str(aisle_bag), *args]) == 2
+    try:
+        rc = main(["detect-slots", "--bag", str(aisle_bag), *args])
+    except SystemExit as exc:          # argparse's own range check of an option's value
+        rc = int(exc.code or 0)
+    assert rc == 2
     err = capsys.readouterr().err
     assert message in err
     if "topic" in message:

@@ -448,6 +448,10 @@ class FakeTracker:
     def explained(self, pts: NDArray[np.float64]) -> NDArray[np.bool_]:
         return np.zeros(len(pts), dtype=bool)
 
+    def movers(self) -> NDArray[np.float64]:
+        """One walker on the line, 1 m beyond it, walking at the robot at 1 m/s."""
+        return np.array([[self.wall_x + 1.0, 0.0, -1.0, 0.0]])
+
     def time_to_conflict(self, pose: NDArray[np.float64], v_mps: float, steer_rad: float,
                          footprint: object, wheelbase_m: float) -> float:
         if v_mps <= 0.0:
@@ -456,10 +460,13 @@ class FakeTracker:
         return min(max(t, 0.0) if t <= 3.0 else math.inf, self.stationary_ttc)
 
 
-def _yield_rig(tracker: FakeTracker) -> Rig:
+def _yield_rig(tracker: FakeTracker, give_way: bool = False) -> Rig:
+    from ackernav.navigation.give_way import GiveWayOptions
+
     rig = Rig(_opts(), move=False)
+    opts = replace(_opts(), give_way=GiveWayOptions(enabled=give_way))
     rig.nav = Navigator(PROFILE, rig.planner, rig.controller, rig.global_, rig.local, rig.cost,
-                        _opts(), tracker)  # type: ignore[arg-type]
+                        opts, tracker)  # type: ignore[arg-type]
     rig.nav.start(GOAL)
     return rig
 
@@ -493,6 +500,16 @@ def test_a_robot_in_the_movers_path_keeps_going_until_the_conflict_is_near() -> 
     # Nearer than the yield time: stop.
     rig2 = _yield_rig(FakeTracker(1.5, stationary_ttc=2.5))
     assert rig2.tick().v_mps == 0.0
+
+
+def test_a_walker_who_would_reach_the_standing_robot_is_given_way() -> None:
+    # With giving way on (the default), standing on the walker's line is not an answer: the
+    # robot backs off or steers aside, and says so.
+    rig = _yield_rig(FakeTracker(1.5, stationary_ttc=2.5), give_way=True)
+    cmd = rig.tick()
+    assert "give_way" in rig.kinds() and rig.nav.give_way_count == 1
+    steer = getattr(cmd, "steer_rad", 0.0)
+    assert cmd.v_mps < 0.0 or steer != 0.0
 
 
 def test_yielding_resets_the_progress_checker() -> None:

@@ -140,7 +140,10 @@ def test_the_chassis_applied_each_command_for_its_tick(runs: dict[str, Run],
     assert run.plant is not None and run.rig is not None
     frames = run.frames(profile)
     applied = run.plant.applied
-    assert len(applied) == 5 * len(frames)
+    # The mission's ticks, then the braking ticks (zero commands until the robot stands).
+    extra, rest = divmod(len(applied) - 5 * len(frames), 5)
+    assert rest == 0 and 0 <= extra <= 60
+    assert all(v == 0.0 for v, _, _ in applied[5 * len(frames):])
     for i, frame in enumerate(frames):
         for speed, inner, dt in applied[5 * i:5 * i + 5]:
             assert (speed, inner) == (frame.speed_mps, frame.inner_steer_rad)
