@@ -100,6 +100,16 @@ def test_slam_maps_are_driven_once_then_read_from_the_cache(tmp_path: Path) -> N
     other = build_map(hall, hall, MapRequest("slam", seed=2, cache_dir=tmp_path), PROFILE,
                       hall.route("along"))
     assert other.info["map_cache"] != first.info["map_cache"]
+    # Places as they lie on the map: the start exactly (the map's own origin), the rest moved
+    # by the map's local error (within the drive's error), the same from the cache.
+    start, goal = hall.route("along").start, hall.route("along").goal
+    s = first.to_map(start)
+    assert math.hypot(s.x - start.x, s.y - start.y) < 1e-6
+    g = first.to_map(goal)
+    assert math.hypot(g.x - goal.x, g.y - goal.y) < 0.3
+    assert again.to_map(goal) == g
+    exact = build_map(hall, hall, MapRequest("exact"), PROFILE, None)
+    assert exact.to_map(goal) == goal
 
 
 def test_bad_requests_are_one_line_errors() -> None:

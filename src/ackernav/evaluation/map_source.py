@@ -27,11 +27,12 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
 from shapely import affinity
 from shapely.geometry import LineString, box
 
 from ackernav.errors import ConfigError
-from ackernav.geometry.se2 import Pose2D
+from ackernav.geometry.se2 import Pose2D, compose, relative
 from ackernav.maps.grid import GridGeometry, OccupancyGrid
 from ackernav.robot.profile import RobotProfile
 from ackernav.world.model import Obstacle, Route, World
@@ -73,12 +74,24 @@ class MapRequest:
 
 @dataclass
 class BuiltMap:
-    """A static map for a mission and what it is made of."""
+    """A static map for a mission and what it is made of. ``anchors`` (SLAM maps): pairs of
+    the true pose and the SLAM estimate (world frame) at each mapped scan of the drive."""
 
     grid: OccupancyGrid
     source: str
     mapped_world: World
     info: dict[str, Any] = field(default_factory=dict)
+    anchors: tuple[NDArray[np.float64], NDArray[np.float64]] | None = None
+
+    def to_map(self, pose: Pose2D) -> Pose2D:
+        """Where a place of the world (``pose``) lies on this map, as a user picks it there:
+        the same on an exact map; on a SLAM map, moved with the map's local error (the pose
+        seen from the nearest mapped scan's true pose, put at that scan's estimate)."""
+        if self.anchors is None:
+            return pose
+        truth, est = self.anchors
+        k = int(np.argmin(np.hypot(truth[:, 0] - pose.x, truth[:, 1] - pose.y)))
+        return Pose2D.from_array(compose(est[k], relative(truth[k], pose.as_array())))
 
 
 def default_cache_dir() -> Path:
@@ -99,8 +112,9 @@ def build_map(world_now: World, mapped: World, req: MapRequest, profile: RobotPr
     if req.source == "stale":
         base, changes = stale_world(mapped, req.seed, req.stale_fraction, route)
         info["stale_changes"] = changes
+    anchors = None
     if req.source == "slam" or (req.source == "stale" and req.stale_base == "slam"):
-        grid, slam_info = _slam_map(base, req, profile, route)
+        grid, slam_info, anchors = _slam_map(base, req, profile, route)
         info.update(slam_info)
     else:
         grid = rasterize_world(base, req.resolution_m)
@@ -110,7 +124,7 @@ def build_map(world_now: World, mapped: World, req: MapRequest, profile: RobotPr
     agree = map_agreement(grid, truth, Pose2D(0.0, 0.0, 0.0))
     info["map_agreement"] = agree["map_agreement"]
     info["map_occupied_precision_1cell"] = agree["occupied_precision_1cell"]
-    return BuiltMap(grid, req.source, base, info)
+    return BuiltMap(grid, req.source, base, info, anchors)
 
 
 # Stale maps ---------------------------------------------------------------------------------
@@ -201,8 +215,11 @@ def _cache_key(world: World, route: Route, req: MapRequest, profile: RobotProfil
     return h.hexdigest()[:20]
 
 
+Anchors = tuple[NDArray[np.float64], NDArray[np.float64]]
+
+
 def _slam_map(world: World, req: MapRequest, profile: RobotProfile,
-              route: Route | None) -> tuple[OccupancyGrid, dict[str, Any]]:
+              route: Route | None) -> tuple[OccupancyGrid, dict[str, Any], Anchors]:
     """Drive ``route`` of ``world`` with SLAM (cached), the map moved into the world frame."""
     import json
 
@@ -214,9 +231,12 @@ def _slam_map(world: World, req: MapRequest, profile: RobotProfile,
     cache = req.cache_dir or default_cache_dir()
     path = cache / f"{world.name}-{key}.yaml"
     meta_path = path.with_suffix(".json")
-    if path.exists() and meta_path.exists():
+    anchor_path = path.with_suffix(".npz")
+    if path.exists() and meta_path.exists() and anchor_path.exists():
         meta = json.loads(meta_path.read_text(encoding="utf-8"))
-        return load_map(path), {**meta, "map_cache": str(path), "map_cached": True}
+        with np.load(anchor_path) as z:
+            anchors = (z["truth"], z["estimate"])
+        return load_map(path), {**meta, "map_cache": str(path), "map_cached": True}, anchors
     from ackernav.evaluation.mapping import run_mapping
     from ackernav.missions.mapping import MappingOptions
 
@@ -230,11 +250,17 @@ def _slam_map(world: World, req: MapRequest, profile: RobotProfile,
     meta = {"slam_ate_m": result.ate_m(), "slam_distance_m": result.distance_m,
             "slam_loop_closures": result.mapper.stats.get("loop_closures"),
             "slam_drive_s": result.sim_time_s}
+    anchors = (np.asarray(result.truth, dtype=float),
+               compose(drive.start.as_array(), np.asarray(result.estimate, dtype=float)))
     cache.mkdir(parents=True, exist_ok=True)
+    from ackernav.io import atomic_path
+
+    with atomic_path(anchor_path) as tmp, open(tmp, "wb") as fh:
+        np.savez(fh, truth=anchors[0], estimate=anchors[1])
     save_map(grid, path)
-    write_json(meta_path, meta)
+    write_json(meta_path, meta)    # last: its presence says the files beside it are whole
     # The map as the file has it (trinary), so a trial is the same on a cached map.
-    return load_map(path), {**meta, "map_cache": str(path), "map_cached": False}
+    return load_map(path), {**meta, "map_cache": str(path), "map_cached": False}, anchors
 
 
 def _to_world(grid: OccupancyGrid, start: Pose2D) -> OccupancyGrid:

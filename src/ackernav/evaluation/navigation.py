@@ -173,14 +173,17 @@ def run_navigation(req: NavigationRequest, out_dir: Path | None = None, *, gif: 
         return [log, budget[0]]
 
     try:
+        # The robot is told places as they lie on its map (a SLAM map's local error moves
+        # them, as a user picking them on that map would); it is judged on the world's.
         mission, result = run_navigate(
-            robot, grid, goal, o, initial_pose=start, waypoints=waypoints, seed=req.seed,
+            robot, grid, built.to_map(goal), o, initial_pose=built.to_map(start),
+            waypoints=tuple(built.to_map(w) for w in waypoints), seed=req.seed,
             initial_observation=first, sink=sink, max_time_s=req.max_time_s,
             observer_factory=observers, truth=truth)
     finally:
         if sink is not None:
             sink.close()
-    summary = judge_navigation(req, mission, log, result.end_reason, result.time_s)
+    summary = judge_navigation(req, mission, log, result.end_reason, result.time_s, goal)
     if summary["outcome"] == "failed" and mission.navigator.failure_kind == "blocked":
         _judge_blocked(req, world, summary, log, start, goal)
     summary.update({"scenario": req.world.name, "route": req.route,
@@ -230,10 +233,12 @@ def _judge_blocked(req: NavigationRequest, world: World, summary: dict[str, Any]
 
 
 def judge_navigation(req: NavigationRequest, mission: NavigateMission, log: TruthLog,
-                     end_reason: str, t_s: float) -> dict[str, Any]:
-    """The trial's outcome and true errors (CONVENTIONS' navigation classes)."""
+                     end_reason: str, t_s: float, goal: Pose2D | None = None
+                     ) -> dict[str, Any]:
+    """The trial's outcome and true errors (CONVENTIONS' navigation classes), against the
+    world's ``goal`` (default: the mission's, on an exact map the same)."""
     j = req.judge
-    goal = mission.goal
+    goal = goal if goal is not None else mission.goal
     final = log.final_pose
     err = math.hypot(final.x - goal.x, final.y - goal.y)
     yaw_err = abs(math.remainder(final.yaw - goal.yaw, 2 * math.pi))

@@ -89,10 +89,11 @@ def run_parking(req: ParkingRequest, out_dir: Path | None = None, *, gif: bool =
     drive = Route("_aisle", nominal, goal)
     built = build_map(w, w, req.map, prof, drive)
     grid = built.grid
-    task = ParkingTask(req.side, goal, req.method, req.slot)
+    # Told as they lie on the robot's map (a SLAM map's local error moves them).
+    task = ParkingTask(req.side, built.to_map(goal), req.method, req.slot)
     truth = robot.true_pose if req.pose_source == "ground_truth" else None
-    mission = build_park_mission(grid, prof, task, nominal, req.pose_source, req.seed,
-                                 req.mission, truth)
+    mission = build_park_mission(grid, prof, task, built.to_map(nominal), req.pose_source,
+                                 req.seed, req.mission, truth)
     hook = None if on_tick is None else (lambda t, obs, cmd: on_tick(t, mission.phase))
     result = run_park(robot, mission, max_time_s=req.max_time_s, initial_observation=first,
                       sink=sink, on_tick=hook, observers=[log])
