@@ -32,7 +32,7 @@ from ackernav.world._gen_common import (
     rnd,
 )
 from ackernav.world.family import Family, KeySpec, length_key
-from ackernav.world.gen_parallel import NEIGHBOUR_KINDS
+from ackernav.world.gen_parallel import NEIGHBOUR_KINDS, NEIGHBOUR_SIZE_KEYS
 
 __all__ = ["LAYOUTS", "SCHEMA", "build"]
 
@@ -60,16 +60,7 @@ SCHEMA: dict[str, KeySpec] = {
     "start_along_m": KeySpec("float", [-3.0, 1.0], lo=-20.0, hi=50.0),
     "start_yaw_deg": KeySpec("float", [-10.0, 10.0], lo=-45.0, hi=45.0),
     "start_margin_m": KeySpec("float", 0.35, lo=0.0, hi=5.0),
-    "car_length_m": length_key([1.6, 2.1], hi=10.0),
-    "car_depth_m": length_key([0.8, 0.95], hi=5.0),
-    "van_length_m": length_key([2.2, 2.6], hi=10.0),
-    "van_depth_m": length_key([0.95, 1.1], hi=5.0),
-    "short_box_length_m": length_key([1.0, 1.3], hi=10.0),
-    "short_box_depth_m": length_key([0.6, 0.9], hi=5.0),
-    "motorbike_length_m": length_key([0.9, 1.1], hi=10.0),
-    "motorbike_depth_m": length_key([0.3, 0.45], hi=5.0),
-    "bin_size_m": length_key([0.5, 0.7], hi=5.0),
-    "pillar_diameter_m": length_key([0.4, 0.6], hi=5.0),
+    **NEIGHBOUR_SIZE_KEYS,
 }
 _GOAL_BEYOND_M = 2.5
 _MARGIN_M = 1.0

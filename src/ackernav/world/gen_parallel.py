@@ -40,6 +40,21 @@ __all__ = ["NEIGHBOUR_KINDS", "SCHEMA", "build"]
 #: Kinds of parked neighbour; pillars and bins of ``round`` shape are circles.
 NEIGHBOUR_KINDS = ("car", "van", "short_box", "motorbike", "bin", "pillar")
 
+#: Sizes of the neighbours' kinds (length along the row, depth from the kerb), shared with
+#: the bay car parks.
+NEIGHBOUR_SIZE_KEYS: dict[str, KeySpec] = {
+    "car_length_m": length_key([1.6, 2.1], hi=10.0),
+    "car_depth_m": length_key([0.8, 0.95], hi=5.0),
+    "van_length_m": length_key([2.2, 2.6], hi=10.0),
+    "van_depth_m": length_key([0.95, 1.1], hi=5.0),
+    "short_box_length_m": length_key([1.0, 1.3], hi=10.0),
+    "short_box_depth_m": length_key([0.6, 0.9], hi=5.0),
+    "motorbike_length_m": length_key([0.9, 1.1], hi=10.0),
+    "motorbike_depth_m": length_key([0.3, 0.45], hi=5.0),
+    "bin_size_m": length_key([0.5, 0.7], hi=5.0),
+    "pillar_diameter_m": length_key([0.4, 0.6], hi=5.0),
+}
+
 SCHEMA: dict[str, KeySpec] = {
     "rows": KeySpec("choice", {"right": 1, "left": 1, "both": 1},
                     choices=("right", "left", "both"), doc="sides of the aisle with a row"),
@@ -68,16 +83,7 @@ SCHEMA: dict[str, KeySpec] = {
     "start_yaw_deg": KeySpec("float", [-10.0, 10.0], lo=-45.0, hi=45.0),
     "start_margin_m": KeySpec("float", 0.35, lo=0.0, hi=5.0,
                               doc="start footprint to the aisle edges, at least"),
-    "car_length_m": length_key([1.6, 2.1], hi=10.0),
-    "car_depth_m": length_key([0.8, 0.95], hi=5.0),
-    "van_length_m": length_key([2.2, 2.6], hi=10.0),
-    "van_depth_m": length_key([0.95, 1.1], hi=5.0),
-    "short_box_length_m": length_key([1.0, 1.3], hi=10.0),
-    "short_box_depth_m": length_key([0.6, 0.9], hi=5.0),
-    "motorbike_length_m": length_key([0.9, 1.1], hi=10.0),
-    "motorbike_depth_m": length_key([0.3, 0.45], hi=5.0),
-    "bin_size_m": length_key([0.5, 0.7], hi=5.0),
-    "pillar_diameter_m": length_key([0.4, 0.6], hi=5.0),
+    **NEIGHBOUR_SIZE_KEYS,
 }
 
 _GOAL_BEYOND_M = 2.5      # aisle_end: this far past the last place (as in public_parking)
