@@ -51,7 +51,8 @@ CONTROLLERS: dict[str, dict[str, Any]] = {
     "rpp_thesis": {"controller": "rpp", "preset": "thesis", "inflation_radius_m": 0.5,
                    "inf_is_valid": False, "pose_smoother": {"enabled": False},
                    "scan_refiner": {"enabled": False},
-                   "navigator": {"xy_goal_tolerance": 0.25}},
+                   # Stock Nav2 slows and stops for people; it does not step aside.
+                   "navigator": {"xy_goal_tolerance": 0.25, "give_way": {"enabled": False}}},
 }
 
 #: Default trials per route and controller: 4 x 3 x 2 = 24 trials, about 10-15 minutes on
