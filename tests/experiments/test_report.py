@@ -90,3 +90,22 @@ def test_format_avoidance_prints_ours_beside_the_thesis() -> None:
     assert "route1 (campus_buildings)" in text
     lines = [ln for ln in text.splitlines() if ln.strip().startswith("thesis")]
     assert lines[0].split()[1:4] == ["5", "3", "2"]
+
+
+def test_the_avoidance_report_names_each_route_and_variant() -> None:
+    from ackernav.experiments.avoidance import summarise
+    from ackernav.experiments.report import format_avoidance
+    from ackernav.experiments.thesis import avoidance_thesis
+
+    records = [{"config": c, "route": "route1", "variant": v, "outcome": "reached_clean",
+                "reached": True, "collision_count": 0}
+               for c in ("rpp", "rpp_thesis") for v in ("mixed", "blocked")]
+    by_ctrl, by_route = summarise(records, {"route1": "campus_buildings"},
+                                  ("rpp", "rpp_thesis"), ("mixed", "blocked"))
+    assert set(by_route) == {"route1/mixed", "route1/blocked"}
+    text = format_avoidance({"pose_source": "amcl", "noise": "default", "trials": 1,
+                             "seeds": [0], "routes": by_route, "controllers": by_ctrl,
+                             "thesis": avoidance_thesis(),
+                             "inputs": {"scenes": {"route1": "campus_buildings"}}})
+    assert "route1/mixed (campus_buildings)" in text and "route1/blocked" in text
+    assert text.count("thesis") >= 3

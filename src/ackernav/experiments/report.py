@@ -116,12 +116,13 @@ def format_avoidance(summary: Mapping[str, Any]) -> str:
              f"{_seeds(summary)}"]
     thesis = summary["thesis"]["routes"]
     for route, blocks in summary["routes"].items():
-        lines.append(f"{route} ({summary['inputs']['scenes'][route]})")
+        scene = summary["inputs"]["scenes"].get(route.split("/", 1)[0], "?")
+        lines.append(f"{route} ({scene})")
         lines.append(_HEADER)
         for name, b in blocks.items():
             if name != "thesis":
                 lines.append(format_block(name, b))
-        t = thesis.get(route)
+        t = thesis.get(route.split("/", 1)[0])
         if t is not None:
             lines.append(f"  {'thesis':<11} {t['reached_clean']:>5} {'':>5} "
                          f"{t['reached_after_recovery']:>9} {'':>7} {t['failed']:>6} "
