@@ -235,7 +235,9 @@ def test_sweep_is_conservative_and_tight(k: int, t: float, edge: int, e: float, 
         dense.add("walker")
     assert dense <= got  # conservative: whatever a sample touches, the sweep touches
     reach = abs(ds) + abs(dyaw) * FP.circumscribed_radius_base_m
-    margin = (reach + float(np.hypot(*move))) / SAMPLES + SWEPT.agent_tol_m
+    # Tight to the samples' spacing plus the agents' tolerance; a walker part's midpoint and
+    # grown radius may add up to one tolerance more on a turn in place (a known slack).
+    margin = (reach + float(np.hypot(*move))) / SAMPLES + 2.0 * SWEPT.agent_tol_m
     near = set().union(*(grown(margin).hit_names(p) for p in poses)) if got else set()
     if (agent_gap(poses, centres, FP) <= WALKER_R + margin).any():
         near.add("walker")

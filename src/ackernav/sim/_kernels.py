@@ -328,6 +328,9 @@ def _circle_box(cx: float, cy: float, r: float, c: float, s: float, rear: float,
 # it are quadratics in w, solved in closed form: no sampling.
 
 _TOUCH_M = 1e-12  # slack of the closed tests, far below any geometry's precision
+# Turns below this are straight: the arc's end differs from the line's by ds * dyaw / 2, far
+# below a femtometre, while denormal turns (5e-324 rad) overflow the quadratics' roots.
+_STRAIGHT_RAD = 1e-15
 _MAX_PIECE_RAD = 0.5 * math.pi  # the rational form needs |h| < pi / 2; split longer turns
 
 
@@ -528,6 +531,8 @@ def sweep_hits(pose: F64, motion: F64, fp: F64, segs: F64, circles: F64, agents0
     (segments, then circles, then agents) into ``hits`` and returns how many.
     """
     ds, dyaw, tol = motion[0], motion[1], motion[2]
+    if abs(dyaw) < _STRAIGHT_RAD:  # a turn this small is a straight line (no 1/h blow-up)
+        dyaw = 0.0
     rear, front, hw = fp[0], fp[1], fp[2]
     reach = abs(ds) + abs(dyaw) * math.hypot(max(rear, front), hw)  # farthest any point goes
     pieces = max(1, int(math.ceil(abs(dyaw) / _MAX_PIECE_RAD)))
