@@ -83,11 +83,11 @@ from ackernav.experiments.backends import RayBackend
 from ackernav.experiments.batch import run_batch
 
 def trial(spec):
-    time.sleep(0.3)
+    time.sleep(1.0)        # 500 trials on 2 workers: minutes, far past the signal
     return {"v": spec["x"]}
 
 try:
-    run_batch(trial, [{"trial_id": i, "x": i} for i in range(5000)], sys.argv[1], workers=2,
+    run_batch(trial, [{"trial_id": i, "x": i} for i in range(500)], sys.argv[1], workers=2,
               progress=False, backend=RayBackend())
 except KeyboardInterrupt:
     sys.exit(130)
@@ -112,4 +112,4 @@ def test_ctrl_c_on_ray_stops_at_once_and_leaves_whole_lines(tmp_path: Path) -> N
     proc.send_signal(signal.SIGINT)
     assert proc.wait(timeout=120) == 130
     lines = path.read_text().splitlines()
-    assert 3 <= len(lines) < 5000 and all(json.loads(line)["v"] >= 0 for line in lines)
+    assert 3 <= len(lines) < 500 and all(json.loads(line)["v"] >= 0 for line in lines)
