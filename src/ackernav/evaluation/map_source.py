@@ -22,6 +22,7 @@ import dataclasses
 import hashlib
 import math
 import os
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -38,7 +39,7 @@ from ackernav.robot.profile import RobotProfile
 from ackernav.world.model import Obstacle, Route, World
 
 __all__ = ["MAP_SOURCES", "BuiltMap", "MapRequest", "build_map", "default_cache_dir",
-           "stale_world"]
+           "prepare_maps", "stale_world"]
 
 MAP_SOURCES = ("exact", "slam", "stale")
 #: Bumped when the way maps are built changes, so cached maps are rebuilt.
@@ -118,13 +119,27 @@ def build_map(world_now: World, mapped: World, req: MapRequest, profile: RobotPr
         info.update(slam_info)
     else:
         grid = rasterize_world(base, req.resolution_m)
-    truth = rasterize_world(world_now, req.resolution_m)
+    # The exact map of the world as it is: the map itself when nothing changed since mapping.
+    truth = (grid if req.source == "exact" and world_now is mapped
+             else rasterize_world(world_now, req.resolution_m))
     from ackernav.evaluation.mapping import map_agreement
 
     agree = map_agreement(grid, truth, Pose2D(0.0, 0.0, 0.0))
     info["map_agreement"] = agree["map_agreement"]
     info["map_occupied_precision_1cell"] = agree["occupied_precision_1cell"]
     return BuiltMap(grid, req.source, base, info, anchors)
+
+
+def prepare_maps(drives: Mapping[str, tuple[World, Route]], req: MapRequest,
+                 profile: RobotProfile) -> dict[str, Any]:
+    """Build each named (world, mapping drive)'s map once before an experiment's trials (a
+    SLAM drive is cached in ``req.cache_dir``, where the trials then find it); per name the
+    map's source and agreement with the truth."""
+    out: dict[str, Any] = {}
+    for name, (world, drive) in drives.items():
+        built = build_map(world, world, req, profile, drive)
+        out[name] = {k: v for k, v in built.info.items() if k != "stale_changes"}
+    return out
 
 
 # Stale maps ---------------------------------------------------------------------------------

@@ -38,7 +38,7 @@ from ackernav.sim import SimOptions, Simulator
 from ackernav.sim.simulator import SimRobot
 from ackernav.world.model import Route, Slot, World
 
-__all__ = ["ParkingRequest", "parkable_slots", "run_parking"]
+__all__ = ["ParkingRequest", "aisle_drive", "parkable_slots", "run_parking"]
 
 
 @dataclass(frozen=True)
@@ -72,6 +72,12 @@ def _check_request(req: ParkingRequest) -> None:
     parking_method(req.method)
 
 
+def aisle_drive(world: World, start: Pose2D) -> Route:
+    """The mapping drive of a car park: along the aisle from ``start`` to its end, as a user
+    maps a street before parking in it."""
+    return Route("_aisle", start, aisle_goal(world))
+
+
 def run_parking(req: ParkingRequest, out_dir: Path | None = None, *, gif: bool = False,
                 on_tick: Any = None, sink: Any = None) -> dict[str, Any]:
     """Run one parking trial; return its record (JSON-ready). ``sink`` (a RunSink, closed by
@@ -83,10 +89,8 @@ def run_parking(req: ParkingRequest, out_dir: Path | None = None, *, gif: bool =
     nominal = req.start or w.start_pose
     first = robot.reset(req.seed, start=nominal, perturb_start=req.perturb_start)
     log = TruthLog(robot, w, prof, first)
-    goal = aisle_goal(w)
-    # A SLAM map is made driving the aisle from the nominal start to its end, as a user maps
-    # a street before parking in it.
-    drive = Route("_aisle", nominal, goal)
+    drive = aisle_drive(w, nominal)
+    goal = drive.goal
     built = build_map(w, w, req.map, prof, drive)
     grid = built.grid
     # Told as they lie on the robot's map (a SLAM map's local error moves them).

@@ -263,20 +263,15 @@ def run_avoidance(out_dir: str | Path, trials: int | None = None, controller: st
 
 def prepare_maps(routes: Mapping[str, str], map_source: str, map_seed: int,
                  cache: Path) -> dict[str, Any]:
-    """Build each route's map once before the trials (a SLAM drive is cached in ``cache``;
-    the trials then load it); per route the map's source and agreement with the truth."""
-    from ackernav.evaluation.map_source import build_map
+    """Each route's map (mapped with default noise, driving the route), built once before
+    the trials; per route its source and agreement with the truth."""
+    from ackernav.evaluation.map_source import prepare_maps as build_all
     from ackernav.robot.profile import load_profile
     from ackernav.world import load_world
 
-    out: dict[str, Any] = {}
-    profile = load_profile("hunter2")
-    for route, scene in routes.items():
-        world = load_world(scene)
-        req = MapRequest(map_source, map_seed, cache_dir=cache)   # mapped with default noise
-        built = build_map(world, world, req, profile, world.route(route))
-        out[route] = {k: v for k, v in built.info.items() if k != "stale_changes"}
-    return out
+    worlds = {route: load_world(scene) for route, scene in routes.items()}
+    return build_all({r: (w, w.route(r)) for r, w in worlds.items()},
+                     MapRequest(map_source, map_seed, cache_dir=cache), load_profile("hunter2"))
 
 
 def _labelled(record: dict[str, Any], spec: Mapping[str, Any]) -> dict[str, Any]:

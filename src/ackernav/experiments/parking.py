@@ -271,25 +271,17 @@ def thesis_block() -> dict[str, Any]:
 
 def _prepare_maps(experiments: Mapping[str, Mapping[str, str]], map_source: str,
                   map_seed: int, cache: Path) -> dict[str, Any]:
-    """Each scene's map, built once before the trials (a SLAM drive along the aisle is
-    cached in ``cache``); per scene its source and agreement with the truth."""
-    from ackernav.evaluation.map_source import MapRequest, build_map
-    from ackernav.missions.park import aisle_goal
+    """Each scene's map (a SLAM drive along the aisle), built once before the trials; per
+    scene its source and agreement with the truth."""
+    from ackernav.evaluation.map_source import MapRequest, prepare_maps
+    from ackernav.evaluation.parking import aisle_drive
     from ackernav.robot.profile import load_profile
     from ackernav.world import load_world
-    from ackernav.world.model import Route
 
-    out: dict[str, Any] = {}
-    for e in experiments.values():
-        scene = e["scene"]
-        if scene in out:
-            continue
-        world = load_world(scene)
-        drive = Route("_aisle", world.start_pose, aisle_goal(world))
-        built = build_map(world, world, MapRequest(map_source, map_seed, cache_dir=cache),
-                          load_profile("hunter2"), drive)
-        out[scene] = {k: v for k, v in built.info.items() if k != "stale_changes"}
-    return out
+    worlds = {e["scene"]: load_world(e["scene"]) for e in experiments.values()}
+    return prepare_maps({n: (w, aisle_drive(w, w.start_pose)) for n, w in worlds.items()},
+                        MapRequest(map_source, map_seed, cache_dir=cache),
+                        load_profile("hunter2"))
 
 
 def run_parking_experiments(out_dir: str | Path, trials: int | None = None,
